@@ -1,0 +1,75 @@
+# violinhand: every target does its own set-up (Debian packages, .venv, the package build).
+#   make demo    set up, then animate the bundled example
+#   make test    set up, then run the C++ tests (ctest, plain and sanitized) and the Python tests
+#   make bench   set up, then run the C++ micro-benchmarks and the side-by-side comparisons
+
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+JOBS   ?= $(shell nproc)
+
+# Debian packages the C++ core, its tests and benchmarks build against.
+DEBIAN_PACKAGES := g++ libglm-dev libceres-dev libeigen3-dev libgtest-dev libbenchmark-dev
+# Python packages the build needs inside the venv (the build runs without isolation so that
+# its directory, build/{wheel_tag}, is reused and a rebuild is incremental).
+BUILD_REQUIREMENTS := scikit-build-core pybind11 cmake ninja
+
+CMAKE := $(BIN)/cmake
+CMAKE_CPP_FLAGS := -G Ninja -DCMAKE_MAKE_PROGRAM=$(abspath $(BIN)/ninja) \
+  -DVIOLINHAND_BUILD_PYTHON=OFF -DVIOLINHAND_BUILD_TESTS=ON -DVIOLINHAND_BUILD_BENCH=ON
+
+.PHONY: demo test bench deps install cpp-test cpp-test-sanitized py-test lint clean
+
+demo: install
+	$(BIN)/python examples/demo.py
+
+test: install cpp-test cpp-test-sanitized py-test
+
+deps:
+	@missing=""; for p in $(DEBIAN_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  if [ "$$(id -u)" = 0 ]; then \
+	    echo "installing Debian packages:$$missing"; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \
+	  else \
+	    echo "violinhand needs Debian packages; run: sudo apt-get install -y$$missing"; exit 1; \
+	  fi; \
+	fi
+
+$(VENV)/.ready: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q $(BUILD_REQUIREMENTS)
+	touch $@
+
+install: deps $(VENV)/.ready
+	$(BIN)/pip install -q --no-build-isolation ".[test]"
+
+cpp-test: deps $(VENV)/.ready
+	$(CMAKE) -S . -B build/cpp -DCMAKE_BUILD_TYPE=Release $(CMAKE_CPP_FLAGS)
+	$(CMAKE) --build build/cpp -j $(JOBS)
+	$(BIN)/ctest --test-dir build/cpp --output-on-failure -j $(JOBS)
+
+cpp-test-sanitized: deps $(VENV)/.ready
+	$(CMAKE) -S . -B build/sanitized -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVIOLINHAND_SANITIZE=ON \
+	  $(CMAKE_CPP_FLAGS) -DVIOLINHAND_BUILD_BENCH=OFF
+	$(CMAKE) --build build/sanitized -j $(JOBS)
+	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  $(BIN)/ctest --test-dir build/sanitized --output-on-failure -j $(JOBS)
+
+py-test: install
+	$(BIN)/python -m pytest
+
+bench: install cpp-test
+	build/cpp/violinhand_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
+	  --benchmark_out=bench/results_cpp.json --benchmark_out_format=json
+
+lint: install
+	$(BIN)/pip install -q ruff
+	$(BIN)/ruff check python tests bench examples
+	$(BIN)/ruff format --check python tests bench examples
+
+clean:
+	rm -rf build out

@@ -1,0 +1,45 @@
+// Declarations shared by the binding files: one Bind<Module> per C++ module, and the array
+// conversions they all use. Bindings convert and check; algorithms stay in the core.
+#pragma once
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <array>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace violinhand::bindings {
+
+namespace py = pybind11;
+
+using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+using IntArray = py::array_t<int, py::array::c_style | py::array::forcecast>;
+
+void BindViolin(py::module_& m);
+
+/// Shape as text, e.g. "(N, 3)", for error messages.
+std::string ShapeText(const py::array& array);
+
+/// Throws std::invalid_argument unless `array` has `ndim` dimensions whose sizes match
+/// `expected` (-1 = any size); `expected_text` is what the message says, e.g. "(N, 3)".
+void RequireShape(const py::array& array, const char* name, const std::vector<py::ssize_t>& expected,
+                  const char* expected_text);
+
+/// Throws std::invalid_argument if any element is NaN or infinite.
+void RequireFinite(const DoubleArray& array, const char* name);
+
+/// Copies a 3-vector into a numpy array of shape (3,).
+DoubleArray ToArray(const glm::dvec3& v);
+
+/// Copies a 4x4 transform into a numpy array of shape (4, 4), row-major (m[i, j] = row i).
+DoubleArray ToArray(const glm::dmat4& m);
+
+/// Reads a (3,) array argument into a vector, checking shape and finiteness.
+glm::dvec3 ToVec3(const DoubleArray& array, const char* name);
+
+}  // namespace violinhand::bindings

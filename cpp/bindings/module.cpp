@@ -1,0 +1,10 @@
+// The extension module violinhand._core: one Bind<Module> call per C++ module.
+#include "bindings.hpp"
+
+namespace py = pybind11;
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "violinhand's C++ core: violin and hand models, IK, optimisation, networks, search.";
+  m.attr("__version__") = VIOLINHAND_VERSION;
+  violinhand::bindings::BindViolin(m);
+}
