@@ -1,0 +1,183 @@
+#include "violinhand/hand.hpp"
+
+#include <cmath>
+#include <random>
+
+#include <glm/gtc/quaternion.hpp>
+#include <gtest/gtest.h>
+
+namespace violinhand {
+namespace {
+
+constexpr double kDegree = M_PI / 180.0;
+
+HandPose RandomPose(const HandModel& hand, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const auto in = [&](const JointRange& r) { return r.min_rad + unit(rng) * (r.max_rad - r.min_rad); };
+  HandPose pose;
+  pose.wrist.position = glm::dvec3(unit(rng), unit(rng), unit(rng)) * 0.1;
+  pose.wrist.orientation = glm::normalize(glm::dquat(unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5));
+  for (int d = 0; d < kDigitCount; ++d) {
+    const DigitModel& digit = hand.digits[d];
+    pose.angles[d] = CoupledAngles(digit, {in(digit.flexion1), in(digit.abduction1), in(digit.flexion2)});
+  }
+  return pose;
+}
+
+glm::dvec3 Joint(const HandData& data, int j) { return data.joint_world[j].translation; }
+
+TEST(Hand, AdultModelIsValidAndScales) {
+  const HandModel adult = HandModel::Adult();
+  EXPECT_NO_THROW(adult.Validate());
+  EXPECT_DOUBLE_EQ(adult.digits[kMiddle].segment_length_m[0], 0.0446);
+  const HandModel small = HandModel::Adult(0.8);
+  for (int d = 0; d < kDigitCount; ++d) {
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(small.digits[d].segment_length_m[k], 0.8 * adult.digits[d].segment_length_m[k], 1e-15);
+    }
+    EXPECT_NEAR(glm::length(small.digits[d].base_position), 0.8 * glm::length(adult.digits[d].base_position), 1e-15);
+  }
+  EXPECT_THROW(HandModel::Adult(0.0), std::invalid_argument);
+  EXPECT_THROW(HandModel::Adult(NAN), std::invalid_argument);
+}
+
+TEST(Hand, MetacarpalsHaveTheirMeasuredLengths) {
+  const HandModel hand = HandModel::Adult();
+  const double metacarpal[4] = {0.0681, 0.0646, 0.0580, 0.0537};
+  for (int d = 0; d < kFingerCount; ++d) {
+    // The base lies on the carpus; the knuckle one metacarpal length away.
+    const glm::dvec3 p = hand.digits[d].base_position;
+    const double lateral = p.y - std::array<double, 4>{-0.011, -0.002, 0.007, 0.015}[d];
+    EXPECT_NEAR(std::sqrt((p.x - 0.018) * (p.x - 0.018) + lateral * lateral + p.z * p.z), metacarpal[d], 1e-12);
+  }
+}
+
+TEST(Hand, SegmentsKeepTheirLengthsInAnyPose) {
+  const HandModel hand = HandModel::Adult();
+  std::mt19937_64 rng(7);
+  HandData data;
+  for (int trial = 0; trial < 100; ++trial) {
+    ForwardKinematics(hand, RandomPose(hand, rng), data);
+    for (int d = 0; d < kDigitCount; ++d) {
+      const auto& len = hand.digits[d].segment_length_m;
+      EXPECT_NEAR(glm::distance(Joint(data, JointIndex(d, 0)), Joint(data, JointIndex(d, 1))), len[0], 1e-12);
+      EXPECT_NEAR(glm::distance(Joint(data, JointIndex(d, 1)), Joint(data, JointIndex(d, 2))), len[1], 1e-12);
+      // The pad lies on the fingertip sphere around the distal bone's end.
+      const RigidTransform& dip = data.joint_world[JointIndex(d, 2)];
+      const glm::dvec3 bone_end = dip.translation + dip.rotation * glm::dvec3(len[2], 0, 0);
+      EXPECT_NEAR(glm::distance(bone_end, data.pad_point[d]), hand.digits[d].pad_radius_m, 1e-12);
+      EXPECT_NEAR(glm::length(data.pad_normal[d]), 1.0, 1e-12);
+      // The normal points from the sphere's centre through the pad.
+      EXPECT_NEAR(glm::length(bone_end + hand.digits[d].pad_radius_m * data.pad_normal[d] - data.pad_point[d]), 0.0, 1e-12);
+      for (int j = 0; j < kJointCount; ++j) {
+        const glm::dmat3& r = data.joint_world[j].rotation;
+        EXPECT_NEAR(glm::determinant(r), 1.0, 1e-9);
+      }
+    }
+  }
+}
+
+TEST(Hand, MatrixChainAgreesWithPlanarPadFormula) {
+  // Forward kinematics composes 3x3 rotations; DigitPadInBase uses the planar closed form.
+  const HandModel hand = HandModel::Adult();
+  std::mt19937_64 rng(11);
+  HandData data;
+  for (int trial = 0; trial < 200; ++trial) {
+    const HandPose pose = RandomPose(hand, rng);
+    ForwardKinematics(hand, pose, data);
+    const glm::dmat3 wrist = glm::mat3_cast(pose.wrist.orientation);
+    for (int d = 0; d < kDigitCount; ++d) {
+      const DigitModel& digit = hand.digits[d];
+      const glm::dvec3 in_base = DigitPadInBase(digit, {pose.angles[d][0], pose.angles[d][1], pose.angles[d][2]});
+      const glm::dvec3 expected =
+          pose.wrist.position + wrist * (digit.base_position + glm::mat3_cast(digit.base_orientation) * in_base);
+      EXPECT_NEAR(glm::distance(expected, data.pad_point[d]), 0.0, 1e-12);
+    }
+  }
+}
+
+TEST(Hand, StraightFingerAndFlexionTowardThePalm) {
+  const HandModel hand = HandModel::Adult();
+  const DigitModel& middle = hand.digits[kMiddle];
+  const glm::dvec3 straight = DigitPadInBase(middle, {0.0, 0.0, 0.0});
+  const double reach = middle.segment_length_m[0] + middle.segment_length_m[1] + middle.segment_length_m[2];
+  EXPECT_NEAR(straight.x, reach + middle.pad_radius_m * std::sin(middle.pad_angle_rad), 1e-15);
+  EXPECT_NEAR(straight.z, -middle.pad_radius_m * std::cos(middle.pad_angle_rad), 1e-15);
+  const glm::dvec3 bent = DigitPadInBase(middle, {30 * kDegree, 0.0, 0.0});
+  EXPECT_LT(bent.z, straight.z - 0.03) << "flexion turns the finger toward the palm (-Z)";
+  const glm::dvec3 abducted = DigitPadInBase(middle, {0.0, 10 * kDegree, 0.0});
+  EXPECT_GT(abducted.y, 0.01) << "positive abduction turns toward the little finger (+Y)";
+  // Knuckles from index to little run toward +Y, as on a left hand seen with +Y ulnar.
+  for (int d = 1; d < kFingerCount; ++d) EXPECT_GT(hand.digits[d].base_position.y, hand.digits[d - 1].base_position.y);
+  EXPECT_LT(hand.digits[kThumb].base_position.y, hand.digits[kIndex].base_position.y);
+}
+
+TEST(Hand, CouplingAndLimits) {
+  const HandModel hand = HandModel::Adult();
+  const auto angles = CoupledAngles(hand.digits[kRing], {0.2, 0.1, 0.9});
+  EXPECT_DOUBLE_EQ(angles[3], 0.6);
+  EXPECT_TRUE(WithinLimits(hand.digits[kRing], {0.2, 0.1, 0.9}));
+  EXPECT_FALSE(WithinLimits(hand.digits[kRing], {0.2, 0.5, 0.9}));
+  EXPECT_FALSE(WithinLimits(hand.digits[kRing], {0.2, 0.1, -0.01}));
+  EXPECT_TRUE(WithinLimits(hand.digits[kRing], {0.2, 0.1, -0.01}, 0.02));
+  EXPECT_TRUE(WithinLimits(hand.digits[kLittle], {0.0, 0.5, 0.0})) << "the little finger abducts further";
+  EXPECT_NEAR(hand.digits[kIndex].flexion2.max_rad, 110 * kDegree, 1e-15);
+}
+
+TEST(Hand, SkeletonNamesAndParents) {
+  const auto names = JointNames(HandModel::Adult());
+  const auto parents = JointParents();
+  EXPECT_EQ(names[0], "wrist");
+  EXPECT_EQ(names[JointIndex(kIndex, 3)], "index_tip");
+  EXPECT_EQ(names[JointIndex(kLittle, 1)], "little_pip");
+  EXPECT_EQ(names[JointIndex(kThumb, 0)], "thumb_cmc");
+  EXPECT_EQ(parents[0], -1);
+  for (int j = 1; j < kJointCount; ++j) EXPECT_LT(parents[j], j);
+  EXPECT_EQ(parents[JointIndex(kRing, 0)], 0);
+  EXPECT_EQ(parents[JointIndex(kRing, 3)], JointIndex(kRing, 2));
+}
+
+TEST(Hand, LocalTransformsComposeToWorld) {
+  const HandModel hand = HandModel::Adult();
+  std::mt19937_64 rng(3);
+  HandData data;
+  ForwardKinematics(hand, RandomPose(hand, rng), data);
+  const auto parents = JointParents();
+  for (int j = 1; j < kJointCount; ++j) {
+    const RigidTransform& p = data.joint_world[parents[j]];
+    const RigidTransform& l = data.joint_local[j];
+    const glm::dvec3 t = p.rotation * l.translation + p.translation;
+    EXPECT_NEAR(glm::distance(t, data.joint_world[j].translation), 0.0, 1e-12);
+  }
+}
+
+TEST(Hand, BatchEqualsSinglePoses) {
+  const HandModel hand = HandModel::Adult();
+  std::mt19937_64 rng(5);
+  std::vector<HandPose> poses;
+  for (int i = 0; i < 20; ++i) poses.push_back(RandomPose(hand, rng));
+  std::vector<double> pads;
+  ForwardKinematicsBatch(hand, poses, pads);
+  ASSERT_EQ(pads.size(), poses.size() * kDigitCount * 3);
+  HandData data;
+  for (size_t n = 0; n < poses.size(); ++n) {
+    ForwardKinematics(hand, poses[n], data);
+    for (int d = 0; d < kDigitCount; ++d)
+      for (int c = 0; c < 3; ++c) EXPECT_EQ(pads[(n * kDigitCount + d) * 3 + c], data.pad_point[d][c]);
+  }
+}
+
+TEST(Hand, RotationVectorRoundTripMatchesAngleAxis) {
+  const glm::dquat reference = glm::normalize(glm::dquat(0.9, 0.1, -0.3, 0.2));
+  for (const glm::dvec3& v : {glm::dvec3(0.3, -0.2, 0.5), glm::dvec3(1e-14, 0, 0), glm::dvec3(0, 0, 3.0)}) {
+    const glm::dquat q = OrientationFrom(reference, v);
+    const double angle = glm::length(v);
+    const glm::dquat expected = angle > 0 ? reference * glm::angleAxis(angle, v / angle) : reference;
+    EXPECT_NEAR(std::abs(glm::dot(q, expected)), 1.0, 1e-12);
+    const glm::dvec3 back = RotationVectorFrom(reference, q);
+    EXPECT_NEAR(glm::distance(back, v), 0.0, 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace violinhand
