@@ -21,6 +21,7 @@ using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecas
 using IntArray = py::array_t<int, py::array::c_style | py::array::forcecast>;
 
 void BindViolin(py::module_& m);
+void BindMlp(py::module_& m);
 
 /// Shape as text, e.g. "(N, 3)", for error messages.
 std::string ShapeText(const py::array& array);

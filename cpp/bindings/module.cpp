@@ -7,4 +7,5 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "violinhand's C++ core: violin and hand models, IK, optimisation, networks, search.";
   m.attr("__version__") = VIOLINHAND_VERSION;
   violinhand::bindings::BindViolin(m);
+  violinhand::bindings::BindMlp(m);
 }
