@@ -7,6 +7,7 @@
 #pragma once
 
 #include <array>
+#include <vector>
 
 #include <glm/glm.hpp>
 
@@ -46,5 +47,119 @@ struct FrameTargets {
   /// Strings sounding open in this frame: no finger may touch them.
   std::array<bool, kStringCount> open_string_sounding{};
 };
+
+/// One note of a fingered score, as the timeline and the bowing read it: the Score's timing
+/// and the Fingering's placement, index-aligned with the score.
+struct FingeredNote {
+  double onset_s = 0.0;     ///< seconds from the score's first beat
+  double duration_s = 0.0;  ///< seconds, > 0
+  int pitch_midi = 0;
+  int string = 0;    ///< 0 G, 1 D, 2 A, 3 E
+  int finger = 0;    ///< 0 open, 1 index .. 4 little
+  int position = 1;  ///< conventional position number (open strings: the hand's current one)
+  int chord = -1;    ///< group id of simultaneous notes, -1 for none
+  int slur = -1;     ///< slur id, -1 for none
+};
+
+/// Settings of the timeline. Times in seconds, lengths in metres.
+struct TimelineOptions {
+  /// Push (straight down onto the string) and pull (straight up) each last this long: a
+  /// finger falls onto the string in some tens of milliseconds.
+  double push_time_s = 0.03;
+  /// Pre-fly ends, push starts and pull ends this high above the pad target, along the
+  /// fingerboard normal: violinists lift their fingers a few millimetres.
+  double hover_height_m = 0.006;
+  /// Post-fly lifts the pad this much further, in post_fly_time_s.
+  double post_fly_lift_m = 0.004;
+  double post_fly_time_s = 0.06;
+  /// The pre-fly parabola rises this far above the straight line between its ends.
+  double flight_arc_height_m = 0.006;
+  /// An idle finger is taken to hover this high above its string, over its place in the
+  /// hand's position, when its next flight is planned (the driver re-anchors the flight at
+  /// the pad's real position when it starts).
+  double idle_height_m = 0.012;
+  /// A note's sound is never cut below this share of its duration to make room for its
+  /// finger's next move or for a shift; past that, push, pull and flight are compressed.
+  double min_sound_fraction = 0.5;
+  /// Share of the wrist's top speed that a shift's smooth hand motion reaches at its peak.
+  double shift_speed_fraction = 0.5;
+  /// Keep a finger down while later notes on the same string are played by fingers ahead of
+  /// it (closer to the bridge) in the same position, as violinists do.
+  bool keep_fingers_down = true;
+
+  /// Throws std::invalid_argument naming the first setting out of its range.
+  void Validate() const;
+};
+
+/// One piece of a finger's timeline. Between segments the finger is idle.
+struct FingerSegment {
+  FingerState state = FingerState::kIdle;
+  double start_s = 0.0;
+  double end_s = 0.0;
+  glm::dvec3 from{0.0};  ///< pad point at start_s, violin frame
+  glm::dvec3 to{0.0};    ///< pad point at end_s
+  /// Pre-fly only: unit direction of the parabola's bulge (perpendicular to to - from) and
+  /// its height.
+  glm::dvec3 arc_direction{0.0};
+  double arc_height_m = 0.0;
+  int string = -1;  ///< string under the finger (the lower one for a fifth)
+  int note = -1;    ///< the score note of the stop this segment belongs to
+};
+
+/// A stretch of time in which the hand moves from one position to the next.
+struct HandShift {
+  double start_s = 0.0;
+  double end_s = 0.0;
+  double from_x_m = 0.0;  ///< hand position (first finger's stop) before, metres from the nut
+  double to_x_m = 0.0;
+};
+
+/// The whole timeline of a fingered score.
+struct Timeline {
+  /// Per finger, its segments in time order, not overlapping.
+  std::array<std::vector<FingerSegment>, kFingerCount> segments;
+  /// Hand position before the first shift, and the shifts in time order.
+  double initial_hand_x_m = 0.0;
+  std::vector<HandShift> shifts;
+  /// Per string, the intervals [start, end) in which it sounds open.
+  std::array<std::vector<std::array<double, 2>>, kStringCount> open_intervals;
+  double end_s = 0.0;  ///< when the last note has ended and the last finger is idle again
+
+  /// Targets at `time_s`, a pure function of time.
+  FrameTargets TargetsAt(double time_s) const;
+
+  /// Re-anchors the flight of `finger` that is under way at `time_s` at `pad` (violin
+  /// frame): the flight then starts there, keeping its timing and its arrival point. Used
+  /// by the synthesis driver, which knows where the idle fingertip really is when the
+  /// flight starts. No effect if the finger is not in pre-fly then.
+  void AnchorFlight(int finger, double time_s, const glm::dvec3& pad);
+
+  /// Number of frames at `fps` from time 0 to end_s inclusive; frame n is at n / fps.
+  int FrameCount(double fps) const;
+
+  /// Hand position at `time_s`: constant between shifts, a smooth step during one.
+  double HandPositionAt(double time_s) const;
+};
+
+/// Semitones above the first finger's stop at which each finger (1..4) stops in a hand
+/// position, on average over major and minor finger patterns: 0, 1.5, 3, 5.
+constexpr std::array<double, kFingerCount> kFingerSemitoneOffset{0.0, 1.5, 3.0, 5.0};
+/// The first finger's stop in first position: a whole tone above the open string. Where the
+/// hand waits in a piece of open strings only.
+constexpr double kFirstPositionSemitone = 2.0;
+
+/// Builds the timeline of `notes` (time order: onsets never decrease). Throws
+/// std::invalid_argument for a note that cannot be placed (string, finger or stop out of
+/// range, a pitch the string cannot sound, a finger used twice at once except across two
+/// adjacent strings at the same stop).
+Timeline BuildTimeline(const ViolinModel& violin, const HandModel& hand,
+                       const std::vector<FingeredNote>& notes, const TimelineOptions& options);
+
+/// Arc length of a pre-fly parabola from `from` to `to` bulging by `arc_height_m`.
+double FlightLength(const glm::dvec3& from, const glm::dvec3& to, double arc_height_m);
+
+/// Point of a segment at `time_s` (clamped to the segment): linear for push, pull and
+/// post-fly; the parabola at constant speed for pre-fly; the stop for sound.
+glm::dvec3 SegmentPoint(const FingerSegment& segment, double time_s);
 
 }  // namespace violinhand

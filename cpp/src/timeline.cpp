@@ -1,0 +1,546 @@
+#include "violinhand/motion/timeline.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace violinhand {
+namespace {
+
+// Onsets closer than this are simultaneous (a chord or double stop), seconds.
+constexpr double kSimultaneous_s = 1e-9;
+// A smooth step s(u) = 3u^2 - 2u^3 peaks at 1.5 times its mean speed.
+constexpr double kSmoothStepPeak = 1.5;
+
+double SmoothStep(double u) {
+  u = std::clamp(u, 0.0, 1.0);
+  return u * u * (3.0 - 2.0 * u);
+}
+
+void RequireAtLeast(double value, double low, const char* name) {
+  if (!(value >= low) || !std::isfinite(value)) {
+    throw std::invalid_argument(std::string("TimelineOptions.") + name + " must be a finite " +
+                                "number >= " + std::to_string(low) + ", got " +
+                                std::to_string(value));
+  }
+}
+
+std::string NoteText(int index) { return "note " + std::to_string(index); }
+
+// A stretch in which one finger holds one stop: one note, a repeated note, or a finger kept
+// down behind later notes.
+struct Contact {
+  int finger = 0;             // 0..3
+  int string = 0;             // the lower string for a fifth
+  int second_string = -1;     // the upper string of a fifth
+  int first_note = 0;
+  double onset_s = 0.0;       // sound starts (the first note's onset)
+  double last_onset_s = 0.0;  // onset of the last note it sounds
+  double last_end_s = 0.0;    // end of the last note it sounds
+  double end_s = 0.0;         // when the finger leaves (pull starts)
+  double x_m = 0.0;           // stop distance from the nut
+  int semitones = 0;
+  int run = 0;                // hand position run of its first note
+  bool kept_down = false;     // stayed down through at least one later note
+  double kept_until_s = 0.0;  // end of the last note it sounds or stays down through
+  glm::dvec3 pad{0.0};
+  glm::dvec3 normal{0.0, 0.0, 1.0};
+  double push_time_s = 0.0;
+  double pull_time_s = 0.0;
+
+  glm::dvec3 Hover(double height) const { return pad + height * normal; }
+  bool OnString(int s) const { return s == string || s == second_string; }
+  // Latest the sound may be cut back to: the last note keeps its minimum share.
+  double EarliestEnd(double fraction, double next_event_s) const {
+    return last_onset_s + fraction * std::min(last_end_s - last_onset_s, next_event_s - last_onset_s);
+  }
+};
+
+// A run of stopped notes in one hand position.
+struct PositionRun {
+  int position = 0;
+  double start_s = 0.0;  // onset of its first stopped note
+  double x_m = 0.0;      // the first finger's stop in this run
+};
+
+struct PlacedNote {
+  int semitones = 0;
+  StopPoint stop;
+};
+
+std::vector<PlacedNote> PlaceNotes(const ViolinModel& violin, const std::vector<FingeredNote>& notes) {
+  std::vector<PlacedNote> placed(notes.size());
+  for (size_t i = 0; i < notes.size(); ++i) {
+    const FingeredNote& n = notes[i];
+    const int index = static_cast<int>(i);
+    if (!std::isfinite(n.onset_s) || !(n.duration_s > 0.0) || !std::isfinite(n.duration_s)) {
+      throw std::invalid_argument(NoteText(index) + ": onset must be finite and duration > 0, got " +
+                                  std::to_string(n.onset_s) + ", " + std::to_string(n.duration_s));
+    }
+    if (i > 0 && n.onset_s < notes[i - 1].onset_s) {
+      throw std::invalid_argument(NoteText(index) + ": onsets must not decrease, got " +
+                                  std::to_string(n.onset_s) + " after " +
+                                  std::to_string(notes[i - 1].onset_s));
+    }
+    if (n.string < 0 || n.string >= kStringCount) {
+      throw std::invalid_argument(NoteText(index) + ": string must be 0..3, got " +
+                                  std::to_string(n.string));
+    }
+    if (n.finger < 0 || n.finger > kFingerCount) {
+      throw std::invalid_argument(NoteText(index) + ": finger must be 0 (open) .. 4, got " +
+                                  std::to_string(n.finger));
+    }
+    if (n.position < 1) {
+      throw std::invalid_argument(NoteText(index) + ": position must be >= 1, got " +
+                                  std::to_string(n.position));
+    }
+    const int semitones = n.pitch_midi - violin.open_pitch_midi[n.string];
+    if (semitones < 0 || semitones > HighestSemitone(violin) || (n.finger == 0) != (semitones == 0)) {
+      throw std::invalid_argument(NoteText(index) + ": pitch " + std::to_string(n.pitch_midi) +
+                                  " cannot be played on string " + std::to_string(n.string) +
+                                  " with finger " + std::to_string(n.finger));
+    }
+    placed[i] = {semitones, StopPointOf(violin, n.string, semitones)};
+  }
+  return placed;
+}
+
+// The contacts in order of onset, built in one pass over the notes while each finger's
+// last contact may still grow (a repeated stop, a finger kept down).
+std::vector<Contact> BuildContacts(const std::vector<FingeredNote>& notes,
+                                   const std::vector<PlacedNote>& placed,
+                                   const TimelineOptions& options) {
+  std::vector<Contact> contacts;
+  std::array<int, kFingerCount> open{-1, -1, -1, -1};  // index into contacts, -1 none
+  for (size_t j = 0; j < notes.size(); ++j) {
+    const FingeredNote& n = notes[j];
+    const PlacedNote& p = placed[j];
+    const int played = n.finger - 1;  // -1: open string
+    // Whether this note makes a finger that is down on another stop lift.
+    for (int f = 0; f < kFingerCount; ++f) {
+      if (open[f] < 0 || f == played) continue;
+      Contact& c = contacts[open[f]];
+      if (n.onset_s - c.last_onset_s < kSimultaneous_s) continue;  // a double stop
+      const bool same_string = c.OnString(n.string);
+      const bool ahead = same_string && n.finger > f + 1 && p.stop.x_m > c.x_m &&
+                         n.position == notes[c.first_note].position;
+      if (options.keep_fingers_down && ahead) {
+        c.kept_down = true;
+        c.kept_until_s = std::max(c.kept_until_s, n.onset_s + n.duration_s);
+        continue;
+      }
+      // An open string or a stop behind the finger on its string: it lifts now. Otherwise
+      // it lifts when its note ends, or now if it was kept down until now.
+      if (c.kept_down) {
+        c.end_s = n.onset_s;
+      } else {
+        c.end_s = same_string ? std::min(c.last_end_s, n.onset_s) : c.last_end_s;
+      }
+      open[f] = -1;
+    }
+    if (played < 0) continue;
+    if (open[played] >= 0) {
+      Contact& c = contacts[open[played]];
+      if (n.onset_s - c.last_onset_s < kSimultaneous_s) {
+        // One finger on two notes at once: only a fifth, across adjacent strings.
+        if (std::abs(n.string - c.string) != 1 || p.semitones != c.semitones ||
+            c.second_string >= 0) {
+          throw std::invalid_argument(NoteText(static_cast<int>(j)) + ": finger " +
+                                      std::to_string(n.finger) + " already stops note " +
+                                      std::to_string(c.first_note) +
+                                      "; one finger stops two notes only as a fifth on adjacent "
+                                      "strings");
+        }
+        const StopPoint& first = placed[c.first_note].stop;
+        c.pad = 0.5 * (first.pad_target + p.stop.pad_target);
+        c.normal = glm::normalize(first.surface_normal + p.stop.surface_normal);
+        c.second_string = std::max(c.string, n.string);
+        c.string = std::min(c.string, n.string);
+        c.last_end_s = c.end_s = c.kept_until_s = std::max(c.last_end_s, n.onset_s + n.duration_s);
+        continue;
+      }
+      if (c.second_string < 0 && c.string == n.string && c.semitones == p.semitones &&
+          n.position == notes[c.first_note].position) {
+        // The same stop again: the finger stays down and the bow re-articulates.
+        c.last_onset_s = n.onset_s;
+        c.last_end_s = c.end_s = c.kept_until_s = std::max(c.last_end_s, n.onset_s + n.duration_s);
+        continue;
+      }
+      // Needed on another stop: it leaves when its own note ends.
+      c.end_s = c.last_end_s;
+      open[played] = -1;
+    }
+    Contact c;
+    c.finger = played;
+    c.string = n.string;
+    c.first_note = static_cast<int>(j);
+    c.onset_s = c.last_onset_s = n.onset_s;
+    c.last_end_s = c.end_s = c.kept_until_s = n.onset_s + n.duration_s;
+    c.x_m = p.stop.x_m;
+    c.semitones = p.semitones;
+    c.pad = p.stop.pad_target;
+    c.normal = p.stop.surface_normal;
+    c.push_time_s = c.pull_time_s = options.push_time_s;
+    open[played] = static_cast<int>(contacts.size());
+    contacts.push_back(c);
+  }
+  for (int f = 0; f < kFingerCount; ++f) {
+    if (open[f] >= 0) contacts[open[f]].end_s = contacts[open[f]].kept_until_s;
+  }
+  return contacts;
+}
+
+// Position runs of the stopped notes; `run_of_note` gets each note's run (-1 for open
+// strings). The hand's place in a run is the first finger's stop, averaged over the run's
+// notes through kFingerSemitoneOffset.
+std::vector<PositionRun> BuildRuns(const ViolinModel& violin, const std::vector<FingeredNote>& notes,
+                                   const std::vector<PlacedNote>& placed,
+                                   std::vector<int>& run_of_note) {
+  std::vector<PositionRun> runs;
+  std::vector<double> semitone_sum;
+  std::vector<int> count;
+  run_of_note.assign(notes.size(), -1);
+  for (size_t j = 0; j < notes.size(); ++j) {
+    if (notes[j].finger == 0) continue;
+    if (runs.empty() || runs.back().position != notes[j].position) {
+      runs.push_back({notes[j].position, notes[j].onset_s, 0.0});
+      semitone_sum.push_back(0.0);
+      count.push_back(0);
+    }
+    semitone_sum.back() += placed[j].semitones - kFingerSemitoneOffset[notes[j].finger - 1];
+    ++count.back();
+    run_of_note[j] = static_cast<int>(runs.size()) - 1;
+  }
+  for (size_t k = 0; k < runs.size(); ++k) {
+    runs[k].x_m = StopDistance(violin, std::max(0.0, semitone_sum[k] / count[k]));
+  }
+  return runs;
+}
+
+// Shifts between runs, each ending when the new run's first finger starts its push, as fast
+// as the options let the wrist go; the fingers of the old position leave the strings first,
+// cutting their notes short within the options' limit.
+std::vector<HandShift> BuildShifts(const HandModel& hand, const std::vector<PositionRun>& runs,
+                                   const TimelineOptions& options, std::vector<Contact>& contacts) {
+  std::vector<HandShift> shifts;
+  double previous_end_s = -1e300;
+  for (size_t k = 1; k < runs.size(); ++k) {
+    const double distance = std::abs(runs[k].x_m - runs[k - 1].x_m);
+    if (distance < 1e-12) continue;
+    const double end_s = runs[k].start_s - options.push_time_s;
+    const double move_s =
+        kSmoothStepPeak * distance / (options.shift_speed_fraction * hand.wrist_top_speed_mps);
+    const double fastest_move_s = kSmoothStepPeak * distance / hand.wrist_top_speed_mps;
+    const double earliest_s = std::max(previous_end_s, runs[k - 1].start_s);
+    double start_s = std::max(earliest_s, end_s - move_s);
+    double released_s = start_s;
+    for (Contact& c : contacts) {
+      if (c.run >= static_cast<int>(k) || c.end_s + c.pull_time_s <= start_s) continue;
+      const double cut = std::max(start_s - c.pull_time_s, c.EarliestEnd(options.min_sound_fraction,
+                                                                          runs[k].start_s));
+      c.end_s = std::min(c.end_s, cut);
+      released_s = std::max(released_s, c.end_s + c.pull_time_s);
+    }
+    // Past the notes' limit the move starts later and runs faster, up to the top speed; a
+    // shift with no time left at all starts as the old fingers lift.
+    start_s = std::max(start_s, std::min(released_s, end_s - fastest_move_s));
+    start_s = std::min(std::max(start_s, earliest_s), end_s);
+    shifts.push_back({start_s, end_s, runs[k - 1].x_m, runs[k].x_m});
+    previous_end_s = end_s;
+  }
+  return shifts;
+}
+
+// Idle pad point of finger `f` over `string` when the hand is at `hand_x_m`: its place in
+// the position, idle_height_m above the string.
+glm::dvec3 IdlePoint(const ViolinModel& violin, int f, int string, double hand_x_m,
+                     const TimelineOptions& options) {
+  const double semitones = SemitonesAt(violin, hand_x_m) + kFingerSemitoneOffset[f];
+  const int n = std::clamp(static_cast<int>(std::lround(semitones)), 0, HighestSemitone(violin));
+  const StopPoint stop = StopPointOf(violin, string, n);
+  return stop.pad_target + options.idle_height_m * stop.surface_normal;
+}
+
+FingerSegment Segment(FingerState state, double start_s, double end_s, const glm::dvec3& from,
+                      const glm::dvec3& to, const Contact& c) {
+  FingerSegment s;
+  s.state = state;
+  s.start_s = start_s;
+  s.end_s = end_s;
+  s.from = from;
+  s.to = to;
+  s.string = c.string;
+  s.note = c.first_note;
+  return s;
+}
+
+// The pre-fly path from `from` to above the stop of `c`, bulging along the stop's normal;
+// its times are set by the caller.
+FingerSegment Flight(const glm::dvec3& from, const Contact& c, const TimelineOptions& options) {
+  const glm::dvec3 to = c.Hover(options.hover_height_m);
+  FingerSegment s = Segment(FingerState::kPreFly, 0.0, 0.0, from, to, c);
+  const glm::dvec3 chord = to - from;
+  const double length = glm::length(chord);
+  glm::dvec3 bulge = c.normal;
+  if (length > 0.0) bulge -= glm::dot(bulge, chord) / (length * length) * chord;
+  if (glm::length(bulge) > 1e-9) {
+    s.arc_direction = glm::normalize(bulge);
+    s.arc_height_m = options.flight_arc_height_m;
+  }
+  return s;
+}
+
+// Time a flight takes at the fingertip's top speed.
+double FlightTime(const FingerSegment& flight, double top_speed_mps) {
+  return FlightLength(flight.from, flight.to, flight.arc_height_m) / top_speed_mps;
+}
+
+// Appends `flight` timed to end at `end_s` after `duration_s` (nothing for an empty one).
+void AppendFlight(FingerSegment flight, double duration_s, double end_s,
+                  std::vector<FingerSegment>& out) {
+  if (!(duration_s > 0.0)) return;
+  flight.start_s = end_s - duration_s;
+  flight.end_s = end_s;
+  out.push_back(flight);
+}
+
+}  // namespace
+
+void TimelineOptions::Validate() const {
+  RequireAtLeast(push_time_s, 1e-4, "push_time_s");
+  RequireAtLeast(hover_height_m, 1e-4, "hover_height_m");
+  RequireAtLeast(post_fly_lift_m, 0.0, "post_fly_lift_m");
+  RequireAtLeast(post_fly_time_s, 0.0, "post_fly_time_s");
+  RequireAtLeast(flight_arc_height_m, 0.0, "flight_arc_height_m");
+  RequireAtLeast(idle_height_m, 0.0, "idle_height_m");
+  RequireAtLeast(shift_speed_fraction, 1e-3, "shift_speed_fraction");
+  if (!(min_sound_fraction >= 0.0 && min_sound_fraction < 1.0)) {
+    throw std::invalid_argument("TimelineOptions.min_sound_fraction must lie in [0, 1), got " +
+                                std::to_string(min_sound_fraction));
+  }
+  if (shift_speed_fraction > 1.0) {
+    throw std::invalid_argument("TimelineOptions.shift_speed_fraction must lie in (0, 1], got " +
+                                std::to_string(shift_speed_fraction));
+  }
+}
+
+double FlightLength(const glm::dvec3& from, const glm::dvec3& to, double arc_height_m) {
+  // The path p(u) = from + u c + 4 h u (1 - u) b with b a unit vector normal to c has speed
+  // sqrt(|c|^2 + k^2 (1 - 2u)^2), k = 4h: its integral over [0, 1] in closed form.
+  const double c = glm::length(to - from);
+  const double k = 4.0 * arc_height_m;
+  if (c < 1e-15) return 0.5 * k;  // straight up and back down
+  if (k < 1e-15) return c;
+  return 0.5 * std::sqrt(c * c + k * k) + c * c / (2.0 * k) * std::asinh(k / c);
+}
+
+namespace {
+
+// Parameter u of the point at arc length `s` along the parabola of chord c and k = 4h, by
+// Newton's method on the closed-form length (monotone in u).
+double FlightParameterAt(double c, double k, double s) {
+  const auto antiderivative = [&](double w) {
+    return 0.5 * w * std::sqrt(c * c + k * k * w * w) + c * c / (2.0 * k) * std::asinh(k * w / c);
+  };
+  const double total = antiderivative(1.0);  // = FlightLength
+  double u = std::clamp(s / total, 0.0, 1.0);
+  for (int iteration = 0; iteration < 50; ++iteration) {
+    const double length = 0.5 * (total - antiderivative(1.0 - 2.0 * u));
+    const double speed = std::sqrt(c * c + k * k * (1.0 - 2.0 * u) * (1.0 - 2.0 * u));
+    const double step = (length - s) / speed;
+    u = std::clamp(u - step, 0.0, 1.0);
+    if (std::abs(step) < 1e-14) break;
+  }
+  return u;
+}
+
+}  // namespace
+
+glm::dvec3 SegmentPoint(const FingerSegment& segment, double time_s) {
+  const double span = segment.end_s - segment.start_s;
+  const double progress = span > 0.0 ? std::clamp((time_s - segment.start_s) / span, 0.0, 1.0) : 1.0;
+  if (segment.state == FingerState::kSound) return segment.from;
+  if (segment.state != FingerState::kPreFly || segment.arc_height_m <= 0.0) {
+    return segment.from + progress * (segment.to - segment.from);
+  }
+  const double c = glm::length(segment.to - segment.from);
+  const double k = 4.0 * segment.arc_height_m;
+  const double u = c < 1e-15 ? progress
+                              : FlightParameterAt(c, k, progress * FlightLength(segment.from, segment.to,
+                                                                                 segment.arc_height_m));
+  return segment.from + u * (segment.to - segment.from) + k * u * (1.0 - u) * segment.arc_direction;
+}
+
+Timeline BuildTimeline(const ViolinModel& violin, const HandModel& hand,
+                       const std::vector<FingeredNote>& notes, const TimelineOptions& options) {
+  violin.Validate();
+  hand.Validate();
+  options.Validate();
+  const std::vector<PlacedNote> placed = PlaceNotes(violin, notes);
+  std::vector<Contact> contacts = BuildContacts(notes, placed, options);
+  std::vector<int> run_of_note;
+  const std::vector<PositionRun> runs = BuildRuns(violin, notes, placed, run_of_note);
+  for (Contact& c : contacts) c.run = run_of_note[c.first_note];
+
+  Timeline timeline;
+  timeline.initial_hand_x_m =
+      runs.empty() ? StopDistance(violin, kFirstPositionSemitone) : runs.front().x_m;
+  timeline.shifts = BuildShifts(hand, runs, options, contacts);
+
+  std::array<std::vector<Contact*>, kFingerCount> by_finger;
+  for (Contact& c : contacts) by_finger[c.finger].push_back(&c);
+  const double top_speed = hand.fingertip_top_speed_mps;
+  const double hover = options.hover_height_m;
+
+  // Room for the same finger to move from one stop to the next: pull, flight, push. Past the
+  // notes' limit, the three are compressed in proportion.
+  for (const auto& list : by_finger) {
+    for (size_t i = 1; i < list.size(); ++i) {
+      Contact& c1 = *list[i - 1];
+      Contact& c2 = *list[i];
+      const double flight_s = FlightTime(Flight(c1.Hover(hover), c2, options), top_speed);
+      const double needed_s = c1.pull_time_s + flight_s + c2.push_time_s;
+      if (c2.onset_s - c1.end_s >= needed_s) continue;
+      c1.end_s = std::min(c1.end_s, std::max(c2.onset_s - needed_s,
+                                             c1.EarliestEnd(options.min_sound_fraction, c2.onset_s)));
+      const double scale = std::min(1.0, (c2.onset_s - c1.end_s) / needed_s);
+      c1.pull_time_s *= scale;
+      c2.push_time_s *= scale;
+    }
+  }
+
+  for (int f = 0; f < kFingerCount; ++f) {
+    std::vector<FingerSegment>& out = timeline.segments[f];
+    const auto& list = by_finger[f];
+    for (size_t i = 0; i < list.size(); ++i) {
+      const Contact& c = *list[i];
+      const glm::dvec3 above = c.Hover(hover);
+      const double push_start_s = c.onset_s - c.push_time_s;
+      if (i == 0) {
+        const glm::dvec3 idle =
+            IdlePoint(violin, f, c.string, timeline.HandPositionAt(push_start_s), options);
+        const FingerSegment flight = Flight(idle, c, options);
+        AppendFlight(flight, FlightTime(flight, top_speed), push_start_s, out);
+      } else {
+        const Contact& p = *list[i - 1];
+        const glm::dvec3 lifted = p.Hover(hover);
+        const double free_start_s = p.end_s + p.pull_time_s;
+        const double free_s = push_start_s - free_start_s;
+        const double post_end_s = free_start_s + options.post_fly_time_s;
+        const glm::dvec3 post_end = lifted + options.post_fly_lift_m * p.normal;
+        // Where the idle finger will be: its post-fly end, carried along by the hand.
+        glm::dvec3 idle = post_end;
+        idle.x += timeline.HandPositionAt(push_start_s) - timeline.HandPositionAt(post_end_s);
+        const FingerSegment from_idle = Flight(idle, c, options);
+        const double idle_flight_s = FlightTime(from_idle, top_speed);
+        if (free_s >= options.post_fly_time_s + idle_flight_s) {
+          if (options.post_fly_time_s > 0.0) {
+            out.push_back(Segment(FingerState::kPostFly, free_start_s, post_end_s, lifted, post_end, p));
+          }
+          AppendFlight(from_idle, idle_flight_s, push_start_s, out);
+        } else {
+          // No time to rest: straight from the pull into the next flight.
+          const FingerSegment direct = Flight(lifted, c, options);
+          AppendFlight(direct, std::min(free_s, FlightTime(direct, top_speed)), push_start_s, out);
+        }
+      }
+      out.push_back(Segment(FingerState::kPush, push_start_s, c.onset_s, above, c.pad, c));
+      out.push_back(Segment(FingerState::kSound, c.onset_s, c.end_s, c.pad, c.pad, c));
+      out.push_back(Segment(FingerState::kPull, c.end_s, c.end_s + c.pull_time_s, c.pad, above, c));
+      if (i + 1 == list.size() && options.post_fly_time_s > 0.0) {
+        out.push_back(Segment(FingerState::kPostFly, c.end_s + c.pull_time_s,
+                              c.end_s + c.pull_time_s + options.post_fly_time_s, above,
+                              above + options.post_fly_lift_m * c.normal, c));
+      }
+    }
+    for (const FingerSegment& s : out) timeline.end_s = std::max(timeline.end_s, s.end_s);
+  }
+  for (size_t j = 0; j < notes.size(); ++j) {
+    const double end_s = notes[j].onset_s + notes[j].duration_s;
+    timeline.end_s = std::max(timeline.end_s, end_s);
+    if (notes[j].finger == 0) timeline.open_intervals[notes[j].string].push_back({notes[j].onset_s, end_s});
+  }
+  return timeline;
+}
+
+double Timeline::HandPositionAt(double time_s) const {
+  double x = initial_hand_x_m;
+  for (const HandShift& shift : shifts) {
+    if (time_s < shift.start_s) break;
+    const double span = shift.end_s - shift.start_s;
+    const double u = span > 0.0 ? (time_s - shift.start_s) / span : 1.0;
+    x = shift.from_x_m + SmoothStep(u) * (shift.to_x_m - shift.from_x_m);
+  }
+  return x;
+}
+
+namespace {
+
+// The segment of `segments` under way at `time_s`, or nullptr (idle). A segment owns
+// [start, end); a later segment wins at a shared boundary.
+const FingerSegment* SegmentAt(const std::vector<FingerSegment>& segments, double time_s) {
+  const auto after = std::upper_bound(
+      segments.begin(), segments.end(), time_s,
+      [](double t, const FingerSegment& s) { return t < s.start_s; });
+  if (after == segments.begin()) return nullptr;
+  const FingerSegment& s = *(after - 1);
+  return time_s < s.end_s ? &s : nullptr;
+}
+
+}  // namespace
+
+FrameTargets Timeline::TargetsAt(double time_s) const {
+  FrameTargets t;
+  t.time_s = time_s;
+  for (int f = 0; f < kFingerCount; ++f) {
+    const FingerSegment* s = SegmentAt(segments[f], time_s);
+    if (s == nullptr) continue;
+    t.state[f] = s->state;
+    t.pad_constrained[f] = s->state == FingerState::kPush || s->state == FingerState::kSound ||
+                           s->state == FingerState::kPull;
+    t.target[f] = SegmentPoint(*s, time_s);
+    t.string[f] = s->string;
+    t.note[f] = s->note;
+  }
+  t.hand_position_x_m = HandPositionAt(time_s);
+  for (int string = 0; string < kStringCount; ++string) {
+    // In onset order; the latest that has started is the one that can still sound.
+    const auto& intervals = open_intervals[string];
+    const auto after = std::upper_bound(
+        intervals.begin(), intervals.end(), time_s,
+        [](double t, const std::array<double, 2>& interval) { return t < interval[0]; });
+    t.open_string_sounding[string] = after != intervals.begin() && time_s < (after - 1)->at(1);
+  }
+  return t;
+}
+
+void Timeline::AnchorFlight(int finger, double time_s, const glm::dvec3& pad) {
+  if (finger < 0 || finger >= kFingerCount) {
+    throw std::out_of_range("finger must be 0..3, got " + std::to_string(finger));
+  }
+  const FingerSegment* found = SegmentAt(segments[finger], time_s);
+  if (found == nullptr || found->state != FingerState::kPreFly) return;
+  FingerSegment& s = segments[finger][found - segments[finger].data()];
+  s.start_s = time_s;
+  s.from = pad;
+  const glm::dvec3 chord = s.to - s.from;
+  const double length = glm::length(chord);
+  if (s.arc_height_m > 0.0 && length > 0.0) {
+    glm::dvec3 bulge = s.arc_direction - glm::dot(s.arc_direction, chord) / (length * length) * chord;
+    if (glm::length(bulge) > 1e-9) {
+      s.arc_direction = glm::normalize(bulge);
+    } else {
+      s.arc_height_m = 0.0;
+    }
+  }
+}
+
+int Timeline::FrameCount(double fps) const {
+  if (!(fps > 0.0) || !std::isfinite(fps)) {
+    throw std::invalid_argument("fps must be a positive finite number, got " + std::to_string(fps));
+  }
+  return static_cast<int>(std::floor(end_s * fps + 1e-9)) + 1;
+}
+
+}  // namespace violinhand

@@ -1,0 +1,394 @@
+#include "violinhand/motion/timeline.hpp"
+
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace violinhand {
+namespace {
+
+constexpr double kEighthAt72 = 60.0 / 72.0 / 2.0;  // seconds
+
+// A note on `string` at `semitones` above it, played by `finger` in `position`.
+FingeredNote Note(double onset_s, double duration_s, int string, int semitones, int finger,
+                  int position = 1, int chord = -1) {
+  const ViolinModel violin;
+  FingeredNote n;
+  n.onset_s = onset_s;
+  n.duration_s = duration_s;
+  n.pitch_midi = violin.open_pitch_midi[string] + semitones;
+  n.string = string;
+  n.finger = finger;
+  n.position = position;
+  n.chord = chord;
+  return n;
+}
+
+Timeline Build(const std::vector<FingeredNote>& notes, const TimelineOptions& options = {}) {
+  return BuildTimeline(ViolinModel(), HandModel::Adult(), notes, options);
+}
+
+// The states finger `f` goes through, sampled every `step_s`, repeats removed.
+std::vector<FingerState> StateSequence(const Timeline& timeline, int f, double step_s = 1e-3) {
+  std::vector<FingerState> states;
+  for (double t = -1.0; t <= timeline.end_s + 0.1; t += step_s) {
+    const FingerState s = timeline.TargetsAt(t).state[f];
+    if (states.empty() || states.back() != s) states.push_back(s);
+  }
+  return states;
+}
+
+const FingerSegment* FindSegment(const Timeline& timeline, int f, FingerState state, int nth = 0) {
+  for (const FingerSegment& s : timeline.segments[f]) {
+    if (s.state == state && nth-- == 0) return &s;
+  }
+  return nullptr;
+}
+
+// Arc length of from + u c + 4 h u (1 - u) b (b a unit normal to c) by Simpson's rule.
+double ParabolaLengthBySimpson(double chord_m, double arc_height_m) {
+  const int n = 2000;
+  const auto speed = [&](double u) {
+    const double bulge = 4.0 * arc_height_m * (1.0 - 2.0 * u);
+    return std::sqrt(chord_m * chord_m + bulge * bulge);
+  };
+  double sum = speed(0.0) + speed(1.0);
+  for (int i = 1; i < n; ++i) sum += (i % 2 ? 4.0 : 2.0) * speed(static_cast<double>(i) / n);
+  return sum / (3.0 * n);
+}
+
+TEST(Timeline, OneNoteGoesThroughEveryStateOfFigure2) {
+  const Timeline timeline = Build({Note(1.0, 0.5, kStringA, 4, 2)});
+  const std::vector<FingerState> expected = {FingerState::kIdle,  FingerState::kPreFly,
+                                             FingerState::kPush,  FingerState::kSound,
+                                             FingerState::kPull,  FingerState::kPostFly,
+                                             FingerState::kIdle};
+  EXPECT_EQ(StateSequence(timeline, kMiddle), expected);
+  for (int f : {kIndex, kRing, kLittle}) {
+    EXPECT_EQ(StateSequence(timeline, f), std::vector<FingerState>{FingerState::kIdle});
+  }
+  const TimelineOptions options;
+  const FingerSegment* push = FindSegment(timeline, kMiddle, FingerState::kPush);
+  const FingerSegment* sound = FindSegment(timeline, kMiddle, FingerState::kSound);
+  const FingerSegment* pull = FindSegment(timeline, kMiddle, FingerState::kPull);
+  const FingerSegment* post = FindSegment(timeline, kMiddle, FingerState::kPostFly);
+  ASSERT_TRUE(push && sound && pull && post);
+  EXPECT_DOUBLE_EQ(push->start_s, 1.0 - options.push_time_s);
+  EXPECT_DOUBLE_EQ(push->end_s, 1.0);
+  EXPECT_DOUBLE_EQ(sound->start_s, 1.0);
+  EXPECT_DOUBLE_EQ(sound->end_s, 1.5);
+  EXPECT_NEAR(pull->end_s - pull->start_s, options.push_time_s, 1e-12);
+  EXPECT_NEAR(post->end_s - post->start_s, options.post_fly_time_s, 1e-12);
+  EXPECT_NEAR(timeline.end_s, 1.5 + options.push_time_s + options.post_fly_time_s, 1e-12);
+
+  // During sound the pad is on the stop; push comes straight down the normal onto it.
+  const StopPoint stop = StopPointOf(ViolinModel(), kStringA, 4);
+  const FrameTargets at_onset = timeline.TargetsAt(1.0);
+  EXPECT_EQ(at_onset.state[kMiddle], FingerState::kSound);
+  EXPECT_TRUE(at_onset.pad_constrained[kMiddle]);
+  EXPECT_EQ(at_onset.string[kMiddle], kStringA);
+  EXPECT_EQ(at_onset.note[kMiddle], 0);
+  EXPECT_LT(glm::length(at_onset.target[kMiddle] - stop.pad_target), 1e-12);
+  const glm::dvec3 mid_push = timeline.TargetsAt(1.0 - 0.5 * options.push_time_s).target[kMiddle];
+  const glm::dvec3 offset = mid_push - stop.pad_target;
+  EXPECT_NEAR(glm::dot(offset, stop.surface_normal), 0.5 * options.hover_height_m, 1e-12);
+  EXPECT_LT(glm::length(glm::cross(offset, stop.surface_normal)), 1e-12);
+  EXPECT_FALSE(timeline.TargetsAt(1.0 - options.push_time_s - 1e-3).pad_constrained[kMiddle]);
+}
+
+TEST(Timeline, PreFlyStartsWhenJustEnoughTimeRemainsAtTopSpeed) {
+  // Finger 1 on B4 (A string, 2 semitones), then on C#5 (4 semitones), a second apart: it
+  // lifts, rests, and flies at the fingertip's top speed from where it rests to above C#5.
+  TimelineOptions options;
+  options.post_fly_lift_m = 0.0;  // the flight then starts at the first stop's hover point
+  const HandModel hand = HandModel::Adult();
+  const ViolinModel violin;
+  const Timeline timeline = BuildTimeline(
+      violin, hand, {Note(0.0, 0.5, kStringA, 2, 1), Note(1.5, 0.5, kStringA, 4, 1)}, options);
+  const StopPoint b4 = StopPointOf(violin, kStringA, 2);
+  const StopPoint cs5 = StopPointOf(violin, kStringA, 4);
+  const glm::dvec3 from = b4.pad_target + options.hover_height_m * b4.surface_normal;
+  const glm::dvec3 to = cs5.pad_target + options.hover_height_m * cs5.surface_normal;
+  const double length = ParabolaLengthBySimpson(glm::length(to - from), options.flight_arc_height_m);
+  const double flight_s = length / hand.fingertip_top_speed_mps;
+  // About 32 mm from one hover point to the next, 6 mm bulge: some 35 ms at 1 m/s.
+  EXPECT_NEAR(glm::length(to - from), 0.0317, 5e-4);
+  const FingerSegment* flight = FindSegment(timeline, kIndex, FingerState::kPreFly, 1);
+  ASSERT_NE(flight, nullptr);
+  EXPECT_NEAR(flight->end_s, 1.5 - options.push_time_s, 1e-12);
+  EXPECT_NEAR(flight->start_s, 1.5 - options.push_time_s - flight_s, 1e-9);
+  EXPECT_LT(glm::length(flight->from - from), 1e-12);
+  EXPECT_LT(glm::length(flight->to - to), 1e-12);
+  EXPECT_NEAR(FlightLength(from, to, options.flight_arc_height_m), length, 1e-12);
+
+  // At constant speed: every small step covers top speed x time; the apex bulges by h.
+  const int steps = 400;
+  const double dt = (flight->end_s - flight->start_s) / steps;
+  double largest_bulge = 0.0;
+  for (int i = 0; i < steps; ++i) {
+    const double t = flight->start_s + i * dt;
+    const glm::dvec3 a = SegmentPoint(*flight, t), b = SegmentPoint(*flight, t + dt);
+    EXPECT_NEAR(glm::length(b - a) / dt, hand.fingertip_top_speed_mps, 2e-3);
+    const glm::dvec3 chord = glm::normalize(to - from);
+    largest_bulge = std::max(largest_bulge, glm::length(glm::cross(a - from, chord)));
+  }
+  EXPECT_NEAR(largest_bulge, options.flight_arc_height_m, 1e-6);
+  // The targets follow the path: the flight is a soft target.
+  const FrameTargets mid = timeline.TargetsAt(0.5 * (flight->start_s + flight->end_s));
+  EXPECT_EQ(mid.state[kIndex], FingerState::kPreFly);
+  EXPECT_FALSE(mid.pad_constrained[kIndex]);
+}
+
+TEST(Timeline, NotesShorterThanPushAndPullAreCompressedInProportion) {
+  // Finger 1 alternates between two stops every 40 ms: less than push + pull (60 ms).
+  const TimelineOptions options;
+  const HandModel hand = HandModel::Adult();
+  const double d = 0.04;
+  std::vector<FingeredNote> notes;
+  for (int i = 0; i < 6; ++i) notes.push_back(Note(1.0 + i * d, d, kStringE, i % 2 ? 3 : 1, 1));
+  const Timeline timeline = BuildTimeline(ViolinModel(), hand, notes, options);
+  for (int i = 1; i < 6; ++i) {
+    const FingerSegment* sound = FindSegment(timeline, kIndex, FingerState::kSound, i - 1);
+    const FingerSegment* pull = FindSegment(timeline, kIndex, FingerState::kPull, i - 1);
+    const FingerSegment* flight = FindSegment(timeline, kIndex, FingerState::kPreFly, i);
+    const FingerSegment* push = FindSegment(timeline, kIndex, FingerState::kPush, i);
+    ASSERT_TRUE(sound && pull && flight && push);
+    // The note keeps its minimum share of sound; the rest goes to pull, flight and push,
+    // each shrunk by the same factor, and the finger still lands on the next onset.
+    EXPECT_NEAR(sound->end_s - sound->start_s, options.min_sound_fraction * d, 1e-12);
+    EXPECT_DOUBLE_EQ(push->end_s, notes[i].onset_s);
+    EXPECT_NEAR(pull->end_s - pull->start_s, push->end_s - push->start_s, 1e-12);
+    const double scale = (push->end_s - push->start_s) / options.push_time_s;
+    EXPECT_LT(scale, 1.0);
+    const double full_flight_s =
+        FlightLength(flight->from, flight->to, flight->arc_height_m) / hand.fingertip_top_speed_mps;
+    EXPECT_NEAR(flight->end_s - flight->start_s, scale * full_flight_s, 1e-12);
+    EXPECT_NEAR(pull->start_s, sound->end_s, 1e-12);
+    EXPECT_NEAR(flight->start_s, pull->end_s, 1e-12);
+    EXPECT_NEAR(push->start_s, flight->end_s, 1e-12);
+  }
+}
+
+TEST(Timeline, ARepeatedStopKeepsTheFingerDown) {
+  std::vector<FingeredNote> notes;
+  for (int i = 0; i < 4; ++i) notes.push_back(Note(i * 0.1, 0.1, kStringD, 5, 3));
+  const Timeline timeline = Build(notes);
+  const std::vector<FingerState> expected = {FingerState::kIdle,  FingerState::kPreFly,
+                                             FingerState::kPush,  FingerState::kSound,
+                                             FingerState::kPull,  FingerState::kPostFly,
+                                             FingerState::kIdle};
+  EXPECT_EQ(StateSequence(timeline, kRing), expected);
+  const FingerSegment* sound = FindSegment(timeline, kRing, FingerState::kSound);
+  EXPECT_DOUBLE_EQ(sound->start_s, 0.0);
+  EXPECT_DOUBLE_EQ(sound->end_s, 0.4);
+}
+
+TEST(Timeline, FingersStayDownBehindHigherFingersOnTheSameString) {
+  // B4 C#5 D5 C#5 B4 on the A string with fingers 1 2 3 2 1, then the open A.
+  const double e = kEighthAt72;
+  const std::vector<FingeredNote> notes = {
+      Note(0 * e, e, kStringA, 2, 1), Note(1 * e, e, kStringA, 4, 2),
+      Note(2 * e, e, kStringA, 5, 3), Note(3 * e, e, kStringA, 4, 2),
+      Note(4 * e, e, kStringA, 2, 1), Note(5 * e, e, kStringA, 0, 0)};
+  const Timeline timeline = Build(notes);
+  const auto sound_span = [&](int f) {
+    const FingerSegment* s = FindSegment(timeline, f, FingerState::kSound);
+    EXPECT_NE(s, nullptr);
+    EXPECT_EQ(FindSegment(timeline, f, FingerState::kSound, 1), nullptr) << "finger " << f;
+    return std::array<double, 2>{s->start_s, s->end_s};
+  };
+  // Finger 1 stays down from its note to the open A, when every finger leaves the string;
+  // finger 2 from its first note until finger 1 plays again; finger 3 only for its note.
+  EXPECT_EQ(sound_span(kIndex), (std::array<double, 2>{0.0, 5 * e}));
+  EXPECT_EQ(sound_span(kMiddle), (std::array<double, 2>{1 * e, 4 * e}));
+  EXPECT_EQ(sound_span(kRing), (std::array<double, 2>{2 * e, 3 * e}));
+  const FrameTargets during_d5 = timeline.TargetsAt(2.5 * e);
+  for (int f : {kIndex, kMiddle, kRing}) EXPECT_TRUE(during_d5.pad_constrained[f]);
+  const FrameTargets during_open = timeline.TargetsAt(5.5 * e);
+  EXPECT_TRUE(during_open.open_string_sounding[kStringA]);
+  EXPECT_FALSE(during_open.open_string_sounding[kStringE]);
+  for (int f = 0; f < kFingerCount; ++f) EXPECT_FALSE(during_open.pad_constrained[f]);
+
+  // Without keeping fingers down each finger lifts when its note ends.
+  TimelineOptions lift;
+  lift.keep_fingers_down = false;
+  const Timeline lifted = Build(notes, lift);
+  EXPECT_DOUBLE_EQ(FindSegment(lifted, kIndex, FingerState::kSound)->end_s, 1 * e);
+}
+
+TEST(Timeline, OpenStringsKeepTheHandInPlace) {
+  const double e = kEighthAt72;
+  const Timeline timeline = Build({Note(0, e, kStringD, 4, 2, 1), Note(e, e, kStringA, 0, 0, 1),
+                                   Note(2 * e, e, kStringA, 2, 1, 1)});
+  EXPECT_TRUE(timeline.shifts.empty());
+  const FrameTargets open = timeline.TargetsAt(1.5 * e);
+  EXPECT_TRUE(open.open_string_sounding[kStringA]);
+  EXPECT_DOUBLE_EQ(open.hand_position_x_m, timeline.TargetsAt(0.0).hand_position_x_m);
+  // The hand sits at the first finger's stop, averaged through the finger offsets:
+  // D string 4 semitones with finger 2 says 2.5, A string 2 with finger 1 says 2.
+  EXPECT_NEAR(open.hand_position_x_m, StopDistance(ViolinModel(), 2.25), 1e-12);
+}
+
+TEST(Timeline, DoubleStopsAndFifthsHoldTwoStopsAtOnce) {
+  // A sixth (finger 1 on D, finger 3 on A), then a fifth with finger 2 across D and A.
+  const Timeline timeline = Build({Note(0.0, 0.5, kStringD, 2, 1, 1, 0),
+                                   Note(0.0, 0.5, kStringA, 5, 3, 1, 0),
+                                   Note(0.5, 0.5, kStringD, 4, 2, 1, 1),
+                                   Note(0.5, 0.5, kStringA, 4, 2, 1, 1)});
+  const FrameTargets sixth = timeline.TargetsAt(0.25);
+  EXPECT_EQ(sixth.state[kIndex], FingerState::kSound);
+  EXPECT_EQ(sixth.state[kRing], FingerState::kSound);
+  EXPECT_EQ(sixth.string[kIndex], kStringD);
+  EXPECT_EQ(sixth.string[kRing], kStringA);
+  const FrameTargets fifth = timeline.TargetsAt(0.75);
+  EXPECT_EQ(fifth.state[kMiddle], FingerState::kSound);
+  EXPECT_EQ(fifth.string[kMiddle], kStringD);
+  const ViolinModel violin;
+  const glm::dvec3 between =
+      0.5 * (StopPointOf(violin, kStringD, 4).pad_target + StopPointOf(violin, kStringA, 4).pad_target);
+  EXPECT_LT(glm::length(fifth.target[kMiddle] - between), 1e-12);
+  EXPECT_EQ(FindSegment(timeline, kMiddle, FingerState::kSound, 1), nullptr);
+}
+
+TEST(Timeline, OneFingerOnTwoNotesIsOnlyAFifth) {
+  EXPECT_THROW(Build({Note(0.0, 0.5, kStringD, 2, 1), Note(0.0, 0.5, kStringA, 4, 1)}),
+               std::invalid_argument);
+  EXPECT_THROW(Build({Note(0.0, 0.5, kStringG, 2, 1), Note(0.0, 0.5, kStringA, 2, 1)}),
+               std::invalid_argument);
+  EXPECT_THROW(Build({Note(0.0, 0.5, kStringA, 2, 0)}), std::invalid_argument);
+  EXPECT_THROW(Build({Note(0.5, 0.5, kStringA, 2, 1), Note(0.0, 0.5, kStringA, 4, 2)}),
+               std::invalid_argument);
+  EXPECT_THROW(Build({Note(0.0, 0.0, kStringA, 2, 1)}), std::invalid_argument);
+  EXPECT_THROW(Build({Note(0.0, 0.5, kStringA, 2, 5)}), std::invalid_argument);
+}
+
+TEST(Timeline, AShiftMovesTheHandSmoothlyWithinItsTopSpeed) {
+  // The paper's piece 1 begins A3 with finger 1 in first position, B3 with finger 1 in
+  // second: the same finger on a new stop, with the hand moving.
+  const double e = kEighthAt72;
+  const HandModel hand = HandModel::Adult();
+  const TimelineOptions options;
+  const Timeline timeline =
+      BuildTimeline(ViolinModel(), hand,
+                    {Note(0, e, kStringG, 2, 1, 1), Note(e, e, kStringD, 7, 4, 1),
+                     Note(2 * e, e, kStringG, 4, 1, 2), Note(3 * e, e, kStringD, 9, 4, 2)},
+                    options);
+  ASSERT_EQ(timeline.shifts.size(), 1u);
+  const HandShift& shift = timeline.shifts[0];
+  EXPECT_DOUBLE_EQ(shift.end_s, 2 * e - options.push_time_s);
+  const ViolinModel violin;
+  EXPECT_NEAR(shift.from_x_m, StopDistance(violin, 2.0), 1e-12);
+  EXPECT_NEAR(shift.to_x_m, StopDistance(violin, 4.0), 1e-12);
+  double fastest = 0.0;
+  const double dt = 1e-4;
+  for (double t = 0.0; t < 4 * e; t += dt) {
+    const double v = (timeline.HandPositionAt(t + dt) - timeline.HandPositionAt(t)) / dt;
+    fastest = std::max(fastest, std::abs(v));
+  }
+  EXPECT_LE(fastest, options.shift_speed_fraction * hand.wrist_top_speed_mps * (1 + 1e-3));
+  EXPECT_GT(fastest, 0.0);
+  // The fingers of the old position are off the strings before the hand moves, and the new
+  // one lands on its stop at its onset.
+  const FingerSegment* old_little = FindSegment(timeline, kLittle, FingerState::kSound, 0);
+  EXPECT_LE(old_little->end_s + options.push_time_s, shift.start_s + 1e-12);
+  EXPECT_GE(old_little->end_s - old_little->start_s, options.min_sound_fraction * e - 1e-12);
+  const FrameTargets landing = timeline.TargetsAt(2 * e);
+  EXPECT_EQ(landing.state[kIndex], FingerState::kSound);
+  EXPECT_LT(glm::length(landing.target[kIndex] - StopPointOf(violin, kStringG, 4).pad_target), 1e-12);
+}
+
+TEST(Timeline, AnchoringAFlightStartsItAtTheRealFingertip) {
+  Timeline timeline = Build({Note(1.0, 0.5, kStringA, 4, 2)});
+  const FingerSegment* flight = FindSegment(timeline, kMiddle, FingerState::kPreFly);
+  ASSERT_NE(flight, nullptr);
+  const double t = flight->start_s + 0.25 * (flight->end_s - flight->start_s);
+  const glm::dvec3 arrival = flight->to;
+  const glm::dvec3 pad = flight->from + glm::dvec3(0.004, -0.003, 0.002);
+  timeline.AnchorFlight(kMiddle, t, pad);
+  EXPECT_LT(glm::length(timeline.TargetsAt(t).target[kMiddle] - pad), 1e-12);
+  EXPECT_LT(glm::length(timeline.TargetsAt(flight->end_s - 1e-12).target[kMiddle] - arrival), 1e-9);
+  EXPECT_DOUBLE_EQ(flight->end_s, 1.0 - TimelineOptions().push_time_s);
+  // Outside a flight nothing changes.
+  const Timeline before = timeline;
+  timeline.AnchorFlight(kIndex, t, pad);
+  timeline.AnchorFlight(kMiddle, 1.2, pad);
+  EXPECT_LT(glm::length(timeline.TargetsAt(1.2).target[kMiddle] - before.TargetsAt(1.2).target[kMiddle]),
+            1e-15);
+  EXPECT_THROW(timeline.AnchorFlight(4, t, pad), std::out_of_range);
+}
+
+// The paper's Table 1 piece 1 (G major in broken octaves) with its published fingering, even
+// eighths at quarter = 72: (string, semitones, finger, position); open strings carry the
+// position before them.
+std::vector<FingeredNote> PaperPieceOne() {
+  const int table[16][4] = {{0, 0, 0, 1}, {1, 5, 3, 1}, {0, 2, 1, 1}, {1, 7, 4, 1},
+                            {0, 4, 1, 2}, {1, 9, 4, 2}, {0, 5, 1, 3}, {1, 10, 4, 3},
+                            {1, 0, 0, 3}, {2, 5, 3, 1}, {1, 2, 1, 1}, {2, 7, 4, 1},
+                            {1, 4, 1, 2}, {2, 9, 4, 2}, {1, 5, 1, 3}, {2, 10, 4, 3}};
+  std::vector<FingeredNote> notes;
+  for (int i = 0; i < 16; ++i) {
+    notes.push_back(Note(i * kEighthAt72, kEighthAt72, table[i][0], table[i][1], table[i][2],
+                         table[i][3]));
+  }
+  return notes;
+}
+
+TEST(Timeline, PaperPieceOneLandsEveryFingerOnItsStopAtItsOnset) {
+  const std::vector<FingeredNote> notes = PaperPieceOne();
+  const Timeline timeline = Build(notes);
+  const ViolinModel violin;
+  for (int f = 0; f < kFingerCount; ++f) {
+    const auto& segments = timeline.segments[f];
+    for (size_t i = 1; i < segments.size(); ++i) {
+      EXPECT_LE(segments[i - 1].end_s, segments[i].start_s + 1e-12) << "finger " << f;
+    }
+  }
+  for (size_t j = 0; j < notes.size(); ++j) {
+    const FingeredNote& n = notes[j];
+    const double middle_s = n.onset_s + 0.5 * n.duration_s;
+    const FrameTargets at_onset = timeline.TargetsAt(n.onset_s);
+    if (n.finger == 0) {
+      EXPECT_TRUE(timeline.TargetsAt(middle_s).open_string_sounding[n.string]);
+      for (int f = 0; f < kFingerCount; ++f) {
+        EXPECT_FALSE(at_onset.pad_constrained[f] && at_onset.state[f] == FingerState::kSound &&
+                     at_onset.string[f] == n.string)
+            << "note " << j << " finger " << f;
+      }
+      continue;
+    }
+    const int f = n.finger - 1;
+    const StopPoint stop = StopPointOf(violin, n.string, n.pitch_midi - violin.open_pitch_midi[n.string]);
+    EXPECT_EQ(at_onset.state[f], FingerState::kSound) << "note " << j;
+    EXPECT_EQ(at_onset.note[f], static_cast<int>(j));
+    EXPECT_LT(glm::length(at_onset.target[f] - stop.pad_target), 1e-12) << "note " << j;
+    EXPECT_EQ(timeline.TargetsAt(middle_s).state[f], FingerState::kSound) << "note " << j;
+  }
+  // Three shifts up (positions 1 2 3) on the G/D pair, then down to 1 and up again.
+  EXPECT_EQ(timeline.shifts.size(), 5u);
+}
+
+TEST(Timeline, FramesCoverThePieceAtTheChosenRate) {
+  const Timeline timeline = Build({Note(0.0, 1.0, kStringA, 4, 2)});
+  const int frames = timeline.FrameCount(60.0);
+  EXPECT_EQ(frames, static_cast<int>(std::floor(timeline.end_s * 60.0)) + 1);
+  EXPECT_GE((frames - 1) / 60.0, timeline.end_s - 1.0 / 60.0);
+  EXPECT_THROW(timeline.FrameCount(0.0), std::invalid_argument);
+  EXPECT_THROW(timeline.FrameCount(std::nan("")), std::invalid_argument);
+}
+
+TEST(Timeline, OptionsOutOfRangeAreRejected) {
+  TimelineOptions options;
+  EXPECT_NO_THROW(options.Validate());
+  options.min_sound_fraction = 1.0;
+  EXPECT_THROW(options.Validate(), std::invalid_argument);
+  options = TimelineOptions();
+  options.push_time_s = 0.0;
+  EXPECT_THROW(options.Validate(), std::invalid_argument);
+  options = TimelineOptions();
+  options.shift_speed_fraction = 1.5;
+  EXPECT_THROW(options.Validate(), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace violinhand
