@@ -86,6 +86,11 @@ void BindViolin(py::module_& m) {
            py::arg("string"), py::arg("x_m"), "Centre of the unpressed string at x, (3,), metres.")
       .def("string_direction", [](const ViolinModel& v, int s) { return ToArray(StringDirection(v, s)); },
            py::arg("string"), "Unit direction of the string from nut to bridge, (3,).")
+      .def("fingerboard_width", [](const ViolinModel& v, double x) { return FingerboardWidth(v, x); },
+           py::arg("x_m"), "Fingerboard width in metres at x metres from the nut.")
+      .def("fingerboard_surface_height",
+           [](const ViolinModel& v, double y) { return FingerboardSurfaceHeight(v, y); }, py::arg("y_m"),
+           "Height z in metres of the fingerboard's top surface at lateral position y (crown z = 0).")
       .def("fingerboard_normal", [](const ViolinModel& v, double y) { return ToArray(FingerboardNormal(v, y)); },
            py::arg("y_m"), "Unit fingerboard normal at lateral position y, (3,).")
       .def("signed_distance",

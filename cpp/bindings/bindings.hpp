@@ -22,6 +22,7 @@ using IntArray = py::array_t<int, py::array::c_style | py::array::forcecast>;
 
 void BindViolin(py::module_& m);
 void BindMlp(py::module_& m);
+void BindSkeleton(py::module_& m);
 
 /// Shape as text, e.g. "(N, 3)", for error messages.
 std::string ShapeText(const py::array& array);

@@ -8,4 +8,5 @@ PYBIND11_MODULE(_core, m) {
   m.attr("__version__") = VIOLINHAND_VERSION;
   violinhand::bindings::BindViolin(m);
   violinhand::bindings::BindMlp(m);
+  violinhand::bindings::BindSkeleton(m);
 }
