@@ -8,8 +8,9 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 JOBS   ?= $(shell nproc)
 
-# Debian packages the C++ core, its tests and benchmarks build against.
-DEBIAN_PACKAGES := g++ libglm-dev libceres-dev libeigen3-dev libgtest-dev libbenchmark-dev
+# Debian packages the C++ core, its tests and benchmarks build against; ffmpeg for the video
+# preview.
+DEBIAN_PACKAGES := g++ libglm-dev libceres-dev libeigen3-dev libgtest-dev libbenchmark-dev ffmpeg
 # Python packages the build needs inside the venv (the build runs without isolation so that
 # its directory, build/{wheel_tag}, is reused and a rebuild is incremental).
 BUILD_REQUIREMENTS := scikit-build-core pybind11 cmake ninja

@@ -111,9 +111,8 @@ def fk_performance(
         bow_pose[i] = _bow_pose(violin, string, bow_position[i])
     orientation = np.tile(quaternion_of(rotation), (n, 1))
     thumb = np.tile(THUMB_ANGLES, (n, 1))
-    tips = _core.skeleton_transforms(wrist, orientation, finger_angles, thumb)[
-        "skeleton_transforms"
-    ][:, TIP_JOINT, :3, 3]
+    joints = _core.skeleton_transforms(wrist, orientation, finger_angles, thumb)
+    tips = joints["skeleton_transforms"][:, TIP_JOINT][:, :, :3, 3]
     return SimpleNamespace(
         fps=fps,
         time=time,
