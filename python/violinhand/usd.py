@@ -254,7 +254,6 @@ def _define_skeleton(
     skeleton.CreateRestTransformsAttr(Vt.Matrix4dArray.FromNumpy(rest))
     bind = np.ascontiguousarray(np.transpose(frames["skeleton_transforms"][0], (0, 2, 1)))
     skeleton.CreateBindTransformsAttr(Vt.Matrix4dArray.FromNumpy(bind))
-    skeleton.CreatePurposeAttr(UsdGeom.Tokens.guide)
 
     animation = UsdSkel.Animation.Define(stage, ANIMATION_PATH)
     animation.CreateJointsAttr(joints)
