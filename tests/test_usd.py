@@ -288,4 +288,8 @@ def test_bad_arrays_are_value_errors(tmp_path) -> None:
     short.finger_angles = short.finger_angles[:-1]
     with pytest.raises(ValueError, match=r"finger_angles must have shape \(N, 4, 4\)"):
         usd.write_usd(short, tmp_path / "short.usda")
+    ragged = fk_performance()
+    ragged.notes.finger = ragged.notes.finger[:-1]
+    with pytest.raises(ValueError, match=r"finger has \(9,\)"):
+        usd.write_usd(ragged, tmp_path / "ragged.usda")
     assert list(tmp_path.iterdir()) == []

@@ -224,9 +224,15 @@ def _record_notes(prim: Usd.Prim, performance: PerformanceLike, violin: Any) -> 
         "finger": notes.finger,
         "position": notes.position,
     }
+    count = len(sources["pitch"])
     for name, type_name, array_type in columns:
         dtype = np.float64 if array_type is Vt.DoubleArray else np.int32
         values = np.asarray(sources[name], dtype=dtype)
+        if values.shape != (count,):
+            raise ValueError(
+                f"performance.notes arrays must all have shape ({count},) like pitch; "
+                f"{name} has {values.shape}"
+            )
         attribute = prim.CreateAttribute(NOTES_NAMESPACE + name, type_name, custom=True)
         attribute.Set(array_type.FromNumpy(values))
     contact = prim.CreateAttribute(
