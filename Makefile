@@ -67,6 +67,7 @@ bench: install cpp-test
 	build/cpp/violinhand_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
 	  --benchmark_out=bench/results_cpp.json --benchmark_out_format=json
 	$(BIN)/python bench/usd_speed.py
+	$(BIN)/python bench/mlp_vs_torch.py
 
 lint: install
 	$(BIN)/pip install -q ruff
