@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -57,9 +58,15 @@ struct Contact {
   }
 };
 
+// Whether two notes are played with the hand in one place: the same position (and the
+// same hand frame, where the fingering gives it).
+bool SameHandPlace(const FingeredNote& a, const FingeredNote& b) {
+  return a.position == b.position && a.hand_frame == b.hand_frame;
+}
+
 // A run of stopped notes in one hand position.
 struct PositionRun {
-  int position = 0;
+  int first_note = 0;
   double start_s = 0.0;  // onset of its first stopped note
   double x_m = 0.0;      // the first finger's stop in this run
 };
@@ -95,6 +102,11 @@ std::vector<PlacedNote> PlaceNotes(const ViolinModel& violin, const std::vector<
       throw std::invalid_argument(NoteText(index) + ": position must be >= 1, got " +
                                   std::to_string(n.position));
     }
+    if (n.hand_frame < -1 || n.hand_frame > HighestSemitone(violin)) {
+      throw std::invalid_argument(NoteText(index) + ": hand_frame must be -1 or 0.." +
+                                  std::to_string(HighestSemitone(violin)) + ", got " +
+                                  std::to_string(n.hand_frame));
+    }
     const int semitones = n.pitch_midi - violin.open_pitch_midi[n.string];
     if (semitones < 0 || semitones > HighestSemitone(violin) || (n.finger == 0) != (semitones == 0)) {
       throw std::invalid_argument(NoteText(index) + ": pitch " + std::to_string(n.pitch_midi) +
@@ -124,7 +136,7 @@ std::vector<Contact> BuildContacts(const std::vector<FingeredNote>& notes,
       if (n.onset_s - c.last_onset_s < kSimultaneous_s) continue;  // a double stop
       const bool same_string = c.OnString(n.string);
       const bool ahead = same_string && n.finger > f + 1 && p.stop.x_m > c.x_m &&
-                         n.position == notes[c.first_note].position;
+                         SameHandPlace(n, notes[c.first_note]);
       if (options.keep_fingers_down && ahead) {
         c.kept_down = true;
         c.kept_until_s = std::max(c.kept_until_s, n.onset_s + n.duration_s);
@@ -161,7 +173,7 @@ std::vector<Contact> BuildContacts(const std::vector<FingeredNote>& notes,
         continue;
       }
       if (c.second_string < 0 && c.string == n.string && c.semitones == p.semitones &&
-          n.position == notes[c.first_note].position) {
+          SameHandPlace(n, notes[c.first_note])) {
         // The same stop again: the finger stays down and the bow re-articulates.
         c.last_onset_s = n.onset_s;
         c.last_end_s = c.end_s = c.kept_until_s = std::max(c.last_end_s, n.onset_s + n.duration_s);
@@ -192,8 +204,8 @@ std::vector<Contact> BuildContacts(const std::vector<FingeredNote>& notes,
 }
 
 // Position runs of the stopped notes; `run_of_note` gets each note's run (-1 for open
-// strings). The hand's place in a run is the first finger's stop, averaged over the run's
-// notes through kFingerSemitoneOffset.
+// strings). The hand's place in a run is the fingering's hand frame when it gives one, else
+// the first finger's stop averaged over the run's notes through kFingerSemitoneOffset.
 std::vector<PositionRun> BuildRuns(const ViolinModel& violin, const std::vector<FingeredNote>& notes,
                                    const std::vector<PlacedNote>& placed,
                                    std::vector<int>& run_of_note) {
@@ -203,8 +215,8 @@ std::vector<PositionRun> BuildRuns(const ViolinModel& violin, const std::vector<
   run_of_note.assign(notes.size(), -1);
   for (size_t j = 0; j < notes.size(); ++j) {
     if (notes[j].finger == 0) continue;
-    if (runs.empty() || runs.back().position != notes[j].position) {
-      runs.push_back({notes[j].position, notes[j].onset_s, 0.0});
+    if (runs.empty() || !SameHandPlace(notes[runs.back().first_note], notes[j])) {
+      runs.push_back({static_cast<int>(j), notes[j].onset_s, 0.0});
       semitone_sum.push_back(0.0);
       count.push_back(0);
     }
@@ -213,7 +225,8 @@ std::vector<PositionRun> BuildRuns(const ViolinModel& violin, const std::vector<
     run_of_note[j] = static_cast<int>(runs.size()) - 1;
   }
   for (size_t k = 0; k < runs.size(); ++k) {
-    runs[k].x_m = StopDistance(violin, std::max(0.0, semitone_sum[k] / count[k]));
+    const int frame = notes[runs[k].first_note].hand_frame;
+    runs[k].x_m = StopDistance(violin, frame >= 0 ? frame : std::max(0.0, semitone_sum[k] / count[k]));
   }
   return runs;
 }
@@ -296,13 +309,25 @@ double FlightTime(const FingerSegment& flight, double top_speed_mps) {
   return FlightLength(flight.from, flight.to, flight.arc_height_m) / top_speed_mps;
 }
 
-// Appends `flight` timed to end at `end_s` after `duration_s` (nothing for an empty one).
-void AppendFlight(FingerSegment flight, double duration_s, double end_s,
-                  std::vector<FingerSegment>& out) {
-  if (!(duration_s > 0.0)) return;
-  flight.start_s = end_s - duration_s;
+// Appends the flight to contact `c`, ending where its push starts. It starts when just
+// enough time remains at the fingertip's top speed, or with a shift that moves the hand
+// under it if that is earlier (the finger then travels with the hand), never before
+// `earliest_s`; `rest(t)` is where the idle fingertip is at time t.
+template <typename Rest>
+void AppendFlightTo(const Timeline& timeline, const Contact& c, double earliest_s, const Rest& rest,
+                    const TimelineOptions& options, std::vector<FingerSegment>& out) {
+  const double end_s = c.onset_s - c.push_time_s;
+  if (!(end_s > earliest_s)) return;
+  const double speed = timeline.fingertip_top_speed_mps;
+  double start_s = end_s - FlightTime(Flight(rest(end_s), c, options), speed);
+  for (const HandShift& shift : timeline.shifts) {
+    if (shift.start_s < end_s && shift.end_s > start_s) start_s = std::min(start_s, shift.start_s);
+  }
+  start_s = std::max(start_s, earliest_s);
+  FingerSegment flight = Flight(rest(start_s), c, options);
+  flight.start_s = std::max(earliest_s, std::min(start_s, end_s - FlightTime(flight, speed)));
   flight.end_s = end_s;
-  out.push_back(flight);
+  if (flight.end_s > flight.start_s && FlightTime(flight, speed) > 0.0) out.push_back(flight);
 }
 
 }  // namespace
@@ -387,6 +412,7 @@ Timeline BuildTimeline(const ViolinModel& violin, const HandModel& hand,
   timeline.initial_hand_x_m =
       runs.empty() ? StopDistance(violin, kFirstPositionSemitone) : runs.front().x_m;
   timeline.shifts = BuildShifts(hand, runs, options, contacts);
+  timeline.fingertip_top_speed_mps = hand.fingertip_top_speed_mps;
 
   std::array<std::vector<Contact*>, kFingerCount> by_finger;
   for (Contact& c : contacts) by_finger[c.finger].push_back(&c);
@@ -418,31 +444,31 @@ Timeline BuildTimeline(const ViolinModel& violin, const HandModel& hand,
       const glm::dvec3 above = c.Hover(hover);
       const double push_start_s = c.onset_s - c.push_time_s;
       if (i == 0) {
-        const glm::dvec3 idle =
-            IdlePoint(violin, f, c.string, timeline.HandPositionAt(push_start_s), options);
-        const FingerSegment flight = Flight(idle, c, options);
-        AppendFlight(flight, FlightTime(flight, top_speed), push_start_s, out);
+        const auto rest = [&](double t) {
+          return IdlePoint(violin, f, c.string, timeline.HandPositionAt(t), options);
+        };
+        AppendFlightTo(timeline, c, -std::numeric_limits<double>::infinity(), rest, options, out);
       } else {
         const Contact& p = *list[i - 1];
         const glm::dvec3 lifted = p.Hover(hover);
         const double free_start_s = p.end_s + p.pull_time_s;
-        const double free_s = push_start_s - free_start_s;
         const double post_end_s = free_start_s + options.post_fly_time_s;
         const glm::dvec3 post_end = lifted + options.post_fly_lift_m * p.normal;
-        // Where the idle finger will be: its post-fly end, carried along by the hand.
-        glm::dvec3 idle = post_end;
-        idle.x += timeline.HandPositionAt(push_start_s) - timeline.HandPositionAt(post_end_s);
-        const FingerSegment from_idle = Flight(idle, c, options);
-        const double idle_flight_s = FlightTime(from_idle, top_speed);
-        if (free_s >= options.post_fly_time_s + idle_flight_s) {
+        // Where the idle finger rests: its post-fly end, carried along by the hand.
+        const auto rest = [&](double t) {
+          glm::dvec3 point = post_end;
+          point.x += timeline.HandPositionAt(t) - timeline.HandPositionAt(post_end_s);
+          return point;
+        };
+        const double idle_flight_s = FlightTime(Flight(rest(push_start_s), c, options), top_speed);
+        if (push_start_s - free_start_s >= options.post_fly_time_s + idle_flight_s) {
           if (options.post_fly_time_s > 0.0) {
             out.push_back(Segment(FingerState::kPostFly, free_start_s, post_end_s, lifted, post_end, p));
           }
-          AppendFlight(from_idle, idle_flight_s, push_start_s, out);
+          AppendFlightTo(timeline, c, post_end_s, rest, options, out);
         } else {
           // No time to rest: straight from the pull into the next flight.
-          const FingerSegment direct = Flight(lifted, c, options);
-          AppendFlight(direct, std::min(free_s, FlightTime(direct, top_speed)), push_start_s, out);
+          AppendFlightTo(timeline, c, free_start_s, [&](double) { return lifted; }, options, out);
         }
       }
       out.push_back(Segment(FingerState::kPush, push_start_s, c.onset_s, above, c.pad, c));
@@ -515,25 +541,42 @@ FrameTargets Timeline::TargetsAt(double time_s) const {
   return t;
 }
 
-void Timeline::AnchorFlight(int finger, double time_s, const glm::dvec3& pad) {
+bool Timeline::FollowFingertip(int finger, double time_s, const glm::dvec3& pad) {
   if (finger < 0 || finger >= kFingerCount) {
     throw std::out_of_range("finger must be 0..3, got " + std::to_string(finger));
   }
-  const FingerSegment* found = SegmentAt(segments[finger], time_s);
-  if (found == nullptr || found->state != FingerState::kPreFly) return;
-  FingerSegment& s = segments[finger][found - segments[finger].data()];
-  s.start_s = time_s;
-  s.from = pad;
-  const glm::dvec3 chord = s.to - s.from;
+  std::vector<FingerSegment>& list = segments[finger];
+  const auto after = std::upper_bound(
+      list.begin(), list.end(), time_s, [](double t, const FingerSegment& s) { return t < s.start_s; });
+  FingerSegment* flight = nullptr;
+  if (after != list.begin() && time_s < (after - 1)->end_s) {
+    flight = &*(after - 1);  // under way: is it a flight not yet anchored?
+    if (flight->state != FingerState::kPreFly || flight->anchored) return false;
+  } else {
+    // Idle: does the next flight need to start now from where the fingertip really is?
+    if (after == list.end() || after->state != FingerState::kPreFly || after->anchored) return false;
+    FingerSegment from_pad = *after;
+    from_pad.from = pad;
+    const double needed_s =
+        FlightLength(pad, from_pad.to, from_pad.arc_height_m) / fingertip_top_speed_mps;
+    if (std::min(after->start_s, after->end_s - needed_s) > time_s) return false;
+    flight = &*after;
+  }
+  flight->start_s = std::min(time_s, flight->end_s);
+  flight->from = pad;
+  flight->anchored = true;
+  const glm::dvec3 chord = flight->to - flight->from;
   const double length = glm::length(chord);
-  if (s.arc_height_m > 0.0 && length > 0.0) {
-    glm::dvec3 bulge = s.arc_direction - glm::dot(s.arc_direction, chord) / (length * length) * chord;
+  if (flight->arc_height_m > 0.0 && length > 0.0) {
+    const glm::dvec3 bulge =
+        flight->arc_direction - glm::dot(flight->arc_direction, chord) / (length * length) * chord;
     if (glm::length(bulge) > 1e-9) {
-      s.arc_direction = glm::normalize(bulge);
+      flight->arc_direction = glm::normalize(bulge);
     } else {
-      s.arc_height_m = 0.0;
+      flight->arc_height_m = 0.0;
     }
   }
+  return true;
 }
 
 int Timeline::FrameCount(double fps) const {

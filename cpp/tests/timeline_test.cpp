@@ -230,6 +230,21 @@ TEST(Timeline, OpenStringsKeepTheHandInPlace) {
   EXPECT_NEAR(open.hand_position_x_m, StopDistance(ViolinModel(), 2.25), 1e-12);
 }
 
+TEST(Timeline, TheFingeringsHandFrameSetsTheHandPosition) {
+  // Half position (frame 1) then first position (frame 2): both position number 1.
+  std::vector<FingeredNote> notes = {Note(0.0, 0.5, kStringA, 1, 1), Note(0.5, 0.5, kStringA, 4, 3),
+                                     Note(1.0, 0.5, kStringA, 2, 1)};
+  notes[0].hand_frame = notes[1].hand_frame = 1;
+  notes[2].hand_frame = 2;
+  const Timeline timeline = Build(notes);
+  const ViolinModel violin;
+  EXPECT_NEAR(timeline.TargetsAt(0.2).hand_position_x_m, StopDistance(violin, 1.0), 1e-15);
+  EXPECT_NEAR(timeline.TargetsAt(1.2).hand_position_x_m, StopDistance(violin, 2.0), 1e-15);
+  ASSERT_EQ(timeline.shifts.size(), 1u);
+  notes[1].hand_frame = HighestSemitone(violin) + 1;
+  EXPECT_THROW(Build(notes), std::invalid_argument);
+}
+
 TEST(Timeline, DoubleStopsAndFifthsHoldTwoStopsAtOnce) {
   // A sixth (finger 1 on D, finger 3 on A), then a fifth with finger 2 across D and A.
   const Timeline timeline = Build({Note(0.0, 0.5, kStringD, 2, 1, 1, 0),
@@ -293,29 +308,43 @@ TEST(Timeline, AShiftMovesTheHandSmoothlyWithinItsTopSpeed) {
   const FingerSegment* old_little = FindSegment(timeline, kLittle, FingerState::kSound, 0);
   EXPECT_LE(old_little->end_s + options.push_time_s, shift.start_s + 1e-12);
   EXPECT_GE(old_little->end_s - old_little->start_s, options.min_sound_fraction * e - 1e-12);
+  // The new stop's flight travels with the hand: it starts no later than the shift.
+  const FingerSegment* flight = FindSegment(timeline, kIndex, FingerState::kPreFly, 1);
+  ASSERT_NE(flight, nullptr);
+  EXPECT_LE(flight->start_s, shift.start_s + 1e-12);
   const FrameTargets landing = timeline.TargetsAt(2 * e);
   EXPECT_EQ(landing.state[kIndex], FingerState::kSound);
   EXPECT_LT(glm::length(landing.target[kIndex] - StopPointOf(violin, kStringG, 4).pad_target), 1e-12);
 }
 
-TEST(Timeline, AnchoringAFlightStartsItAtTheRealFingertip) {
+TEST(Timeline, FlightsStartFromTheRealFingertip) {
   Timeline timeline = Build({Note(1.0, 0.5, kStringA, 4, 2)});
   const FingerSegment* flight = FindSegment(timeline, kMiddle, FingerState::kPreFly);
   ASSERT_NE(flight, nullptr);
-  const double t = flight->start_s + 0.25 * (flight->end_s - flight->start_s);
+  const double arrival_s = flight->end_s;
   const glm::dvec3 arrival = flight->to;
+  // Under way: the flight starts again from the pad reported, and keeps its arrival.
+  const double t = flight->start_s + 0.25 * (flight->end_s - flight->start_s);
   const glm::dvec3 pad = flight->from + glm::dvec3(0.004, -0.003, 0.002);
-  timeline.AnchorFlight(kMiddle, t, pad);
+  EXPECT_TRUE(timeline.FollowFingertip(kMiddle, t, pad));
   EXPECT_LT(glm::length(timeline.TargetsAt(t).target[kMiddle] - pad), 1e-12);
-  EXPECT_LT(glm::length(timeline.TargetsAt(flight->end_s - 1e-12).target[kMiddle] - arrival), 1e-9);
-  EXPECT_DOUBLE_EQ(flight->end_s, 1.0 - TimelineOptions().push_time_s);
-  // Outside a flight nothing changes.
-  const Timeline before = timeline;
-  timeline.AnchorFlight(kIndex, t, pad);
-  timeline.AnchorFlight(kMiddle, 1.2, pad);
-  EXPECT_LT(glm::length(timeline.TargetsAt(1.2).target[kMiddle] - before.TargetsAt(1.2).target[kMiddle]),
-            1e-15);
-  EXPECT_THROW(timeline.AnchorFlight(4, t, pad), std::out_of_range);
+  EXPECT_LT(glm::length(timeline.TargetsAt(arrival_s - 1e-12).target[kMiddle] - arrival), 1e-9);
+  EXPECT_DOUBLE_EQ(flight->end_s, arrival_s);
+  EXPECT_FALSE(timeline.FollowFingertip(kMiddle, t + 1e-3, pad));  // once per flight
+  EXPECT_FALSE(timeline.FollowFingertip(kMiddle, 1.2, pad));       // on the string
+  EXPECT_FALSE(timeline.FollowFingertip(kIndex, t, pad));          // no flight at all
+  EXPECT_THROW(timeline.FollowFingertip(4, t, pad), std::out_of_range);
+
+  // Idle, far from its stop: the flight starts as soon as the distance needs it to.
+  Timeline early = Build({Note(1.0, 0.5, kStringA, 4, 2)});
+  const FingerSegment* planned = FindSegment(early, kMiddle, FingerState::kPreFly);
+  const glm::dvec3 far = planned->to + glm::dvec3(0.1, 0.0, 0.0);
+  const double needed_s =
+      FlightLength(far, planned->to, planned->arc_height_m) / HandModel::Adult().fingertip_top_speed_mps;
+  EXPECT_GT(planned->start_s, planned->end_s - needed_s);
+  EXPECT_FALSE(early.FollowFingertip(kMiddle, planned->end_s - needed_s - 0.01, far));
+  EXPECT_TRUE(early.FollowFingertip(kMiddle, planned->end_s - needed_s + 1e-4, far));
+  EXPECT_EQ(early.TargetsAt(planned->end_s - needed_s + 2e-4).state[kMiddle], FingerState::kPreFly);
 }
 
 // The paper's Table 1 piece 1 (G major in broken octaves) with its published fingering, even

@@ -57,6 +57,9 @@ struct FingeredNote {
   int string = 0;    ///< 0 G, 1 D, 2 A, 3 E
   int finger = 0;    ///< 0 open, 1 index .. 4 little
   int position = 1;  ///< conventional position number (open strings: the hand's current one)
+  /// The fingering's hand frame: semitones above the open string of the first finger's
+  /// natural stop; -1 when the fingering does not say (the timeline then estimates it).
+  int hand_frame = -1;
   int chord = -1;    ///< group id of simultaneous notes, -1 for none
   int slur = -1;     ///< slur id, -1 for none
 };
@@ -104,6 +107,8 @@ struct FingerSegment {
   double arc_height_m = 0.0;
   int string = -1;  ///< string under the finger (the lower one for a fifth)
   int note = -1;    ///< the score note of the stop this segment belongs to
+  /// Pre-fly only: re-planned from the fingertip's real position (Timeline::FollowFingertip).
+  bool anchored = false;
 };
 
 /// A stretch of time in which the hand moves from one position to the next.
@@ -124,15 +129,19 @@ struct Timeline {
   /// Per string, the intervals [start, end) in which it sounds open.
   std::array<std::vector<std::array<double, 2>>, kStringCount> open_intervals;
   double end_s = 0.0;  ///< when the last note has ended and the last finger is idle again
+  double fingertip_top_speed_mps = 0.0;  ///< the hand's: the speed of every flight
 
   /// Targets at `time_s`, a pure function of time.
   FrameTargets TargetsAt(double time_s) const;
 
-  /// Re-anchors the flight of `finger` that is under way at `time_s` at `pad` (violin
-  /// frame): the flight then starts there, keeping its timing and its arrival point. Used
-  /// by the synthesis driver, which knows where the idle fingertip really is when the
-  /// flight starts. No effect if the finger is not in pre-fly then.
-  void AnchorFlight(int finger, double time_s, const glm::dvec3& pad);
+  /// Flights start from where the fingertip really is, which only the per-frame solve knows:
+  /// the synthesis driver reports the pad of every finger that is not on a string at each
+  /// frame. If `finger` is idle at `time_s` and its next flight needs to start by then to
+  /// arrive in time from `pad` at the fingertip's top speed, or if a flight is under way
+  /// and was not re-planned yet, that flight starts at `time_s` from `pad`, keeping its
+  /// arrival. Returns whether it re-planned a flight. std::out_of_range for a finger
+  /// outside 0..3.
+  bool FollowFingertip(int finger, double time_s, const glm::dvec3& pad);
 
   /// Number of frames at `fps` from time 0 to end_s inclusive; frame n is at n / fps.
   int FrameCount(double fps) const;
