@@ -43,25 +43,6 @@ glm::dquat FrameFromAxes(const glm::dvec3& axis, const glm::dvec3& dorsal) {
   return glm::quat_cast(glm::dmat3(x, glm::cross(z, x), z));
 }
 
-glm::dmat3 RotationY(double angle) {
-  const double c = std::cos(angle), s = std::sin(angle);
-  // Columns: images of X, Y, Z. Positive angles turn +X toward -Z (flexion toward the palm).
-  return glm::dmat3(glm::dvec3(c, 0.0, -s), glm::dvec3(0.0, 1.0, 0.0), glm::dvec3(s, 0.0, c));
-}
-
-glm::dmat3 RotationZ(double angle) {
-  const double c = std::cos(angle), s = std::sin(angle);
-  return glm::dmat3(glm::dvec3(c, s, 0.0), glm::dvec3(-s, c, 0.0), glm::dvec3(0.0, 0.0, 1.0));
-}
-
-RigidTransform Compose(const RigidTransform& parent, const RigidTransform& local) {
-  return {parent.rotation * local.rotation, parent.rotation * local.translation + parent.translation};
-}
-
-glm::dvec3 PadOffsetDirection(const DigitModel& digit) {
-  return glm::dvec3(std::sin(digit.pad_angle_rad), 0.0, -std::cos(digit.pad_angle_rad));
-}
-
 void RequireRange(const JointRange& range, const std::string& where) {
   if (!std::isfinite(range.min_rad) || !std::isfinite(range.max_rad) ||
       !(range.min_rad < range.max_rad)) {
@@ -195,29 +176,53 @@ glm::dvec3 DigitPadInBase(const DigitModel& digit, const std::array<double, 3>& 
 }
 
 void ForwardKinematics(const HandModel& hand, const HandPose& pose, HandData& data) {
-  RigidTransform wrist{glm::mat3_cast(pose.wrist.orientation), pose.wrist.position};
-  data.joint_local[0] = wrist;
-  data.joint_world[0] = wrist;
+  const glm::dmat3 wrist_rotation = glm::mat3_cast(pose.wrist.orientation);
+  data.joint_local[0] = {wrist_rotation, pose.wrist.position};
+  data.joint_world[0] = data.joint_local[0];
   for (int d = 0; d < kDigitCount; ++d) {
     const DigitModel& digit = hand.digits[d];
     const auto& q = pose.angles[d];
-    const double* length = digit.segment_length_m.data();
-    RigidTransform local[kJointsPerDigit];
-    local[0] = {glm::mat3_cast(digit.base_orientation) * RotationZ(q[1]) * RotationY(q[0]),
-                digit.base_position};
-    local[1] = {RotationY(q[2]), glm::dvec3(length[0], 0.0, 0.0)};
-    local[2] = {RotationY(q[3]), glm::dvec3(length[1], 0.0, 0.0)};
-    local[3] = {glm::dmat3(1.0),
-                glm::dvec3(length[2], 0.0, 0.0) + digit.pad_radius_m * PadOffsetDirection(digit)};
-    const RigidTransform* parent = &data.joint_world[0];
+    internal::PlanarDigit<double> c;
+    internal::EvaluatePlanarDigit(digit, q[0], q[1], q[2], q[3], c);
+    // The abducted base frame, relative to the hand and in the violin frame; its +X and +Z
+    // span the digit's plane.
+    const auto abduct = [&](const glm::dmat3& m) {  // m Rz(abduction)
+      return glm::dmat3(c.cos_abduction * m[0] + c.sin_abduction * m[1],
+                        c.cos_abduction * m[1] - c.sin_abduction * m[0], m[2]);
+    };
+    const glm::dmat3 base = glm::mat3_cast(digit.base_orientation);
+    const glm::dmat3 abducted_local = abduct(base);
+    const glm::dmat3 abducted = abduct(wrist_rotation * base);
+    const glm::dvec3 origin = pose.wrist.position + wrist_rotation * digit.base_position;
+    // Joint frame k: Ry(phi_k) after the abducted frame, origin at its in-plane point.
+    const auto frame = [&](const glm::dmat3& m, double cos_phi, double sin_phi) {
+      return glm::dmat3(cos_phi * m[0] - sin_phi * m[2], m[1], sin_phi * m[0] + cos_phi * m[2]);
+    };
     for (int k = 0; k < kJointsPerDigit; ++k) {
       const int j = JointIndex(d, k);
-      data.joint_local[j] = local[k];
-      data.joint_world[j] = Compose(*parent, local[k]);
-      parent = &data.joint_world[j];
+      // The tip keeps the distal frame (joint 2); its origin is the pad point.
+      const int f = k < 3 ? k : 2;
+      const double u = k == 0 ? 0.0 : (k < 3 ? c.u[k - 1] : c.pad_u);
+      const double w = k == 0 ? 0.0 : (k < 3 ? c.w[k - 1] : c.pad_w);
+      data.joint_world[j] = {frame(abducted, c.cos_phi[f], c.sin_phi[f]),
+                             origin + u * abducted[0] + w * abducted[2]};
+      if (k == 0) {
+        data.joint_local[j] = {frame(abducted_local, c.cos_phi[0], c.sin_phi[0]),
+                               digit.base_position};
+      } else if (k < 3) {
+        // Ry(phi_k - phi_(k-1)) = Ry(q_k), its translation the previous segment along +X.
+        const double cos_q = c.cos_phi[k] * c.cos_phi[k - 1] + c.sin_phi[k] * c.sin_phi[k - 1];
+        const double sin_q = c.sin_phi[k] * c.cos_phi[k - 1] - c.cos_phi[k] * c.sin_phi[k - 1];
+        data.joint_local[j] = {frame(glm::dmat3(1.0), cos_q, sin_q),
+                               glm::dvec3(digit.segment_length_m[k - 1], 0.0, 0.0)};
+      } else {
+        data.joint_local[j] = {glm::dmat3(1.0),
+                               glm::dvec3(digit.segment_length_m[2] + digit.pad_radius_m * c.sin_pad,
+                                          0.0, -digit.pad_radius_m * c.cos_pad)};
+      }
     }
-    data.pad_point[d] = parent->translation;
-    data.pad_normal[d] = parent->rotation * PadOffsetDirection(digit);
+    data.pad_point[d] = data.joint_world[JointIndex(d, 3)].translation;
+    data.pad_normal[d] = c.normal_u * abducted[0] + c.normal_w * abducted[2];
   }
 }
 

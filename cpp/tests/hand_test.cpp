@@ -77,21 +77,39 @@ TEST(Hand, SegmentsKeepTheirLengthsInAnyPose) {
   }
 }
 
-TEST(Hand, MatrixChainAgreesWithPlanarPadFormula) {
-  // Forward kinematics composes 3x3 rotations; DigitPadInBase uses the planar closed form.
+TEST(Hand, ForwardKinematicsMatchesComposedRotations) {
+  // The header's chain composed with glm's axis-angle rotations, joint by joint: the base
+  // frame, abduction about +Z then flexion about +Y, two more flexions about +Y, segments
+  // along +X, the pad on the fingertip sphere.
   const HandModel hand = HandModel::Adult();
   std::mt19937_64 rng(11);
   HandData data;
+  const glm::dvec3 x(1, 0, 0), y(0, 1, 0), z(0, 0, 1);
   for (int trial = 0; trial < 200; ++trial) {
     const HandPose pose = RandomPose(hand, rng);
     ForwardKinematics(hand, pose, data);
-    const glm::dmat3 wrist = glm::mat3_cast(pose.wrist.orientation);
     for (int d = 0; d < kDigitCount; ++d) {
       const DigitModel& digit = hand.digits[d];
-      const glm::dvec3 in_base = DigitPadInBase(digit, {pose.angles[d][0], pose.angles[d][1], pose.angles[d][2]});
-      const glm::dvec3 expected =
-          pose.wrist.position + wrist * (digit.base_position + glm::mat3_cast(digit.base_orientation) * in_base);
-      EXPECT_NEAR(glm::distance(expected, data.pad_point[d]), 0.0, 1e-12);
+      const auto& q = pose.angles[d];
+      glm::dquat rotation = pose.wrist.orientation * digit.base_orientation *
+                            glm::angleAxis(q[1], z) * glm::angleAxis(q[0], y);
+      glm::dvec3 origin = pose.wrist.position + pose.wrist.orientation * digit.base_position;
+      for (int k = 0; k < 3; ++k) {
+        const RigidTransform& joint = data.joint_world[JointIndex(d, k)];
+        EXPECT_NEAR(glm::distance(joint.translation, origin), 0.0, 1e-12);
+        const glm::dmat3 expected = glm::mat3_cast(rotation);
+        for (int col = 0; col < 3; ++col) EXPECT_NEAR(glm::distance(joint.rotation[col], expected[col]), 0.0, 1e-12);
+        origin += rotation * (digit.segment_length_m[k] * x);
+        if (k < 2) rotation = rotation * glm::angleAxis(q[k + 2], y);
+      }
+      const glm::dvec3 pad_direction(std::sin(digit.pad_angle_rad), 0.0, -std::cos(digit.pad_angle_rad));
+      EXPECT_NEAR(glm::distance(data.pad_point[d], origin + digit.pad_radius_m * (rotation * pad_direction)), 0.0, 1e-12);
+      EXPECT_NEAR(glm::distance(data.pad_normal[d], rotation * pad_direction), 0.0, 1e-12);
+      // DigitPadInBase is the same pad without the wrist and the base frame.
+      const glm::dvec3 in_base = DigitPadInBase(digit, {q[0], q[1], q[2]});
+      const glm::dvec3 lifted = pose.wrist.position +
+                                pose.wrist.orientation * (digit.base_position + digit.base_orientation * in_base);
+      EXPECT_NEAR(glm::distance(lifted, data.pad_point[d]), 0.0, 1e-12);
     }
   }
 }
@@ -148,6 +166,8 @@ TEST(Hand, LocalTransformsComposeToWorld) {
     const RigidTransform& l = data.joint_local[j];
     const glm::dvec3 t = p.rotation * l.translation + p.translation;
     EXPECT_NEAR(glm::distance(t, data.joint_world[j].translation), 0.0, 1e-12);
+    const glm::dmat3 r = p.rotation * l.rotation;
+    for (int col = 0; col < 3; ++col) EXPECT_NEAR(glm::distance(r[col], data.joint_world[j].rotation[col]), 0.0, 1e-12);
   }
 }
 

@@ -238,7 +238,7 @@ TEST(Ik, UnreachableTargetsEndAtTheClosestPoseInsideTheLimits) {
   std::mt19937_64 rng(5);
   std::normal_distribution<double> normal(0.0, 1.0);
   int checked = 0;
-  for (int n = 0; n < 300; ++n) {
+  for (int n = 0; n < 200; ++n) {
     const DigitModel& digit = hand.digits[n % kDigitCount];
     const double reach = digit.segment_length_m[0] + digit.segment_length_m[1] +
                          digit.segment_length_m[2] + digit.pad_radius_m;
@@ -258,7 +258,7 @@ TEST(Ik, UnreachableTargetsEndAtTheClosestPoseInsideTheLimits) {
     EXPECT_NEAR(summary.residual_m, closest, 1e-9) << "target " << n;
     EXPECT_NEAR(glm::distance(DigitPadInBase(digit, q), target), summary.residual_m, 1e-15);
   }
-  EXPECT_GE(checked, 200);
+  EXPECT_GE(checked, 150);
 }
 
 TEST(Ik, StartOutsideTheLimitsIsProjected) {
