@@ -319,13 +319,15 @@ void AppendFlightTo(const Timeline& timeline, const Contact& c, double earliest_
   const double end_s = c.onset_s - c.push_time_s;
   if (!(end_s > earliest_s)) return;
   const double speed = timeline.fingertip_top_speed_mps;
-  double start_s = end_s - FlightTime(Flight(rest(end_s), c, options), speed);
+  double start_s =
+      end_s - std::max(options.min_flight_time_s, FlightTime(Flight(rest(end_s), c, options), speed));
   for (const HandShift& shift : timeline.shifts) {
     if (shift.start_s < end_s && shift.end_s > start_s) start_s = std::min(start_s, shift.start_s);
   }
   start_s = std::max(start_s, earliest_s);
   FingerSegment flight = Flight(rest(start_s), c, options);
-  flight.start_s = std::max(earliest_s, std::min(start_s, end_s - FlightTime(flight, speed)));
+  flight.start_s = std::max(earliest_s, std::min(start_s, end_s - std::max(options.min_flight_time_s,
+                                                                              FlightTime(flight, speed))));
   flight.end_s = end_s;
   if (flight.end_s > flight.start_s && FlightTime(flight, speed) > 0.0) out.push_back(flight);
 }
@@ -340,6 +342,7 @@ void TimelineOptions::Validate() const {
   RequireAtLeast(flight_arc_height_m, 0.0, "flight_arc_height_m");
   RequireAtLeast(idle_height_m, 0.0, "idle_height_m");
   RequireAtLeast(shift_speed_fraction, 1e-3, "shift_speed_fraction");
+  RequireAtLeast(min_flight_time_s, 0.0, "min_flight_time_s");
   if (!(min_sound_fraction >= 0.0 && min_sound_fraction < 1.0)) {
     throw std::invalid_argument("TimelineOptions.min_sound_fraction must lie in [0, 1), got " +
                                 std::to_string(min_sound_fraction));

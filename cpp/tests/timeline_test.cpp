@@ -102,6 +102,7 @@ TEST(Timeline, PreFlyStartsWhenJustEnoughTimeRemainsAtTopSpeed) {
   // lifts, rests, and flies at the fingertip's top speed from where it rests to above C#5.
   TimelineOptions options;
   options.post_fly_lift_m = 0.0;  // the flight then starts at the first stop's hover point
+  options.min_flight_time_s = 0.0;  // the top speed alone sets the start
   const HandModel hand = HandModel::Adult();
   const ViolinModel violin;
   const Timeline timeline = BuildTimeline(
@@ -134,6 +135,11 @@ TEST(Timeline, PreFlyStartsWhenJustEnoughTimeRemainsAtTopSpeed) {
     largest_bulge = std::max(largest_bulge, glm::length(glm::cross(a - from, chord)));
   }
   EXPECT_NEAR(largest_bulge, options.flight_arc_height_m, 1e-6);
+  // With the default minimum a short flight takes 0.1 s, slower than the top speed.
+  const Timeline paced = BuildTimeline(
+      violin, hand, {Note(0.0, 0.5, kStringA, 2, 1), Note(1.5, 0.5, kStringA, 4, 1)}, TimelineOptions());
+  const FingerSegment* slow = FindSegment(paced, kIndex, FingerState::kPreFly, 1);
+  EXPECT_NEAR(slow->end_s - slow->start_s, TimelineOptions().min_flight_time_s, 1e-12);
   // The targets follow the path: the flight is a soft target.
   const FrameTargets mid = timeline.TargetsAt(0.5 * (flight->start_s + flight->end_s));
   EXPECT_EQ(mid.state[kIndex], FingerState::kPreFly);
@@ -338,7 +344,7 @@ TEST(Timeline, FlightsStartFromTheRealFingertip) {
   // Idle, far from its stop: the flight starts as soon as the distance needs it to.
   Timeline early = Build({Note(1.0, 0.5, kStringA, 4, 2)});
   const FingerSegment* planned = FindSegment(early, kMiddle, FingerState::kPreFly);
-  const glm::dvec3 far = planned->to + glm::dvec3(0.1, 0.0, 0.0);
+  const glm::dvec3 far = planned->to + glm::dvec3(0.2, 0.0, 0.0);
   const double needed_s =
       FlightLength(far, planned->to, planned->arc_height_m) / HandModel::Adult().fingertip_top_speed_mps;
   EXPECT_GT(planned->start_s, planned->end_s - needed_s);

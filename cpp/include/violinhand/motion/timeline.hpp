@@ -75,6 +75,11 @@ struct TimelineOptions {
   /// Post-fly lifts the pad this much further, in post_fly_time_s.
   double post_fly_lift_m = 0.004;
   double post_fly_time_s = 0.06;
+  /// A flight takes at least this long when the notes leave the time, however short its way:
+  /// a finger cannot start and stop at once (a lift and fall of a finger takes some 0.15 s
+  /// at the 6-7 taps per second of fast finger tapping), and the wrist needs frames to
+  /// follow it onto its stop.
+  double min_flight_time_s = 0.1;
   /// The pre-fly parabola rises this far above the straight line between its ends.
   double flight_arc_height_m = 0.006;
   /// An idle finger is taken to hover this high above its string, over its place in the
