@@ -19,7 +19,7 @@ CMAKE := $(BIN)/cmake
 CMAKE_CPP_FLAGS := -G Ninja -DCMAKE_MAKE_PROGRAM=$(abspath $(BIN)/ninja) \
   -DVIOLINHAND_BUILD_PYTHON=OFF -DVIOLINHAND_BUILD_TESTS=ON -DVIOLINHAND_BUILD_BENCH=ON
 
-.PHONY: demo test bench deps install cpp-test cpp-test-sanitized py-test lint clean
+.PHONY: demo test bench deps install cpp-test cpp-test-sanitized py-test lint stubs clean
 
 demo: install
 	$(BIN)/python examples/demo.py
@@ -68,6 +68,14 @@ bench: install cpp-test
 	  --benchmark_out=bench/results_cpp.json --benchmark_out_format=json
 	$(BIN)/python bench/usd_speed.py
 	$(BIN)/python bench/mlp_vs_torch.py
+
+# Typing stubs of violinhand._core, generated from the built module, never written by hand;
+# tests/test_stubs.py regenerates them with the same flags and fails if the committed file
+# differs.
+STUBGEN_FLAGS := --numpy-array-wrap-with-annotated --exit-code
+
+stubs: install
+	$(BIN)/python -m pybind11_stubgen violinhand._core -o python $(STUBGEN_FLAGS)
 
 lint: install
 	$(BIN)/pip install -q ruff

@@ -52,11 +52,63 @@ DoubleArray ToArray(const glm::dmat4& m) {
   return out;
 }
 
+DoubleArray ToArray(const glm::dquat& q) {
+  DoubleArray out({4});
+  double* o = out.mutable_data();
+  o[0] = q.w;
+  o[1] = q.x;
+  o[2] = q.y;
+  o[3] = q.z;
+  return out;
+}
+
+glm::dquat UnitQuaternion(const double* wxyz, const char* name, py::ssize_t index) {
+  const glm::dquat q(wxyz[0], wxyz[1], wxyz[2], wxyz[3]);
+  const double length = glm::length(q);
+  if (!(std::abs(length - 1.0) <= 1e-6)) {
+    throw std::invalid_argument(std::string(name) + " must hold unit quaternions (w, x, y, z), got length " +
+                                std::to_string(length) + " at index " + std::to_string(index));
+  }
+  return q / length;
+}
+
+py::ssize_t BatchSize(const py::array& array, const char* name, const std::vector<py::ssize_t>& item,
+                      const char* expected_text) {
+  const py::ssize_t ndim = array.ndim();
+  const py::ssize_t item_ndim = static_cast<py::ssize_t>(item.size());
+  bool ok = ndim == item_ndim || ndim == item_ndim + 1;
+  for (py::ssize_t i = 0; ok && i < item_ndim; ++i) ok = array.shape(ndim - item_ndim + i) == item[i];
+  if (!ok) {
+    throw std::invalid_argument(std::string(name) + " must have shape " + expected_text + ", got " +
+                                ShapeText(array));
+  }
+  return ndim == item_ndim ? -1 : array.shape(0);
+}
+
+py::ssize_t SameBatch(const std::vector<std::pair<const char*, py::ssize_t>>& sizes) {
+  const std::pair<const char*, py::ssize_t>* first = nullptr;
+  for (const auto& size : sizes) {
+    if (size.second < 0) continue;
+    if (first && first->second != size.second) {
+      throw std::invalid_argument(std::string(first->first) + " has N = " + std::to_string(first->second) +
+                                  " but " + size.first + " has N = " + std::to_string(size.second));
+    }
+    if (!first) first = &size;
+  }
+  return first ? first->second : -1;
+}
+
 glm::dvec3 ToVec3(const DoubleArray& array, const char* name) {
   RequireShape(array, name, {3}, "(3,)");
   RequireFinite(array, name);
   const double* d = array.data();
   return glm::dvec3(d[0], d[1], d[2]);
+}
+
+glm::dquat ToQuat(const DoubleArray& array, const char* name) {
+  RequireShape(array, name, {4}, "(4,)");
+  RequireFinite(array, name);
+  return UnitQuaternion(array.data(), name, 0);
 }
 
 }  // namespace violinhand::bindings

@@ -37,13 +37,7 @@ std::vector<HandPose> PosesOf(const DoubleArray& wrist_position, const DoubleArr
   for (py::ssize_t f = 0; f < n; ++f) {
     HandPose& pose = poses[f];
     pose.wrist.position = glm::dvec3(p(f, 0), p(f, 1), p(f, 2));
-    const glm::dquat orientation(q(f, 0), q(f, 1), q(f, 2), q(f, 3));
-    if (std::abs(glm::length(orientation) - 1.0) > 1e-6) {
-      throw std::invalid_argument("wrist_orientation must hold unit quaternions (w, x, y, z), got length " +
-                                  std::to_string(glm::length(orientation)) + " at frame " +
-                                  std::to_string(f));
-    }
-    pose.wrist.orientation = glm::normalize(orientation);
+    pose.wrist.orientation = UnitQuaternion(q.data(f, 0), "wrist_orientation", f);
     for (int d = 0; d < kFingerCount; ++d) {
       for (int k = 0; k < kAnglesPerDigit; ++k) pose.angles[d][k] = a(f, d, k);
     }

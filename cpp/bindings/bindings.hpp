@@ -9,9 +9,11 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <glm/glm.hpp>
+#include <glm/gtc/quaternion.hpp>
 
 namespace violinhand::bindings {
 
@@ -23,6 +25,8 @@ using IntArray = py::array_t<int, py::array::c_style | py::array::forcecast>;
 void BindViolin(py::module_& m);
 void BindMlp(py::module_& m);
 void BindSkeleton(py::module_& m);
+void BindHand(py::module_& m);
+void BindIk(py::module_& m);
 
 /// Shape as text, e.g. "(N, 3)", for error messages.
 std::string ShapeText(const py::array& array);
@@ -41,7 +45,27 @@ DoubleArray ToArray(const glm::dvec3& v);
 /// Copies a 4x4 transform into a numpy array of shape (4, 4), row-major (m[i, j] = row i).
 DoubleArray ToArray(const glm::dmat4& m);
 
+/// Copies a quaternion into a numpy array of shape (4,): w, x, y, z.
+DoubleArray ToArray(const glm::dquat& q);
+
+/// A unit quaternion from (w, x, y, z) at `wxyz`; throws std::invalid_argument naming `name`
+/// and `index` unless its length is 1 within 1e-6; renormalised.
+glm::dquat UnitQuaternion(const double* wxyz, const char* name, py::ssize_t index);
+
+/// Leading batch size of `array`: -1 when it has exactly the shape `item`, N when it is
+/// (N, *item); otherwise std::invalid_argument with `expected_text`, e.g. "(3,) or (N, 3)".
+py::ssize_t BatchSize(const py::array& array, const char* name, const std::vector<py::ssize_t>& item,
+                      const char* expected_text);
+
+/// The common N of the batched arguments (sizes >= 0; -1 = not batched), -1 if none is;
+/// std::invalid_argument naming two arguments whose N differ.
+py::ssize_t SameBatch(const std::vector<std::pair<const char*, py::ssize_t>>& sizes);
+
 /// Reads a (3,) array argument into a vector, checking shape and finiteness.
 glm::dvec3 ToVec3(const DoubleArray& array, const char* name);
+
+/// Reads a (4,) array argument (w, x, y, z) into a unit quaternion, checking shape, finiteness
+/// and length (UnitQuaternion).
+glm::dquat ToQuat(const DoubleArray& array, const char* name);
 
 }  // namespace violinhand::bindings

@@ -1,9 +1,32 @@
 """violinhand: a musical score in; a violinist's left hand and bow playing it out, as USD."""
 
-from violinhand._core import Mlp, MlpTrainSummary, PlayingPose, StopPoint, Violin, __version__
+from violinhand._core import (
+    Digit,
+    Hand,
+    HandKinematics,
+    IkBatchResult,
+    IkOptions,
+    IkResult,
+    IkStatus,
+    IkSummary,
+    Mlp,
+    MlpTrainSummary,
+    PlayingPose,
+    StopPoint,
+    Violin,
+    __version__,
+)
 from violinhand.mlp_io import load_networks, save_networks
 
 __all__ = [
+    "Digit",
+    "Hand",
+    "HandKinematics",
+    "IkBatchResult",
+    "IkOptions",
+    "IkResult",
+    "IkStatus",
+    "IkSummary",
     "Mlp",
     "MlpTrainSummary",
     "PlayingPose",

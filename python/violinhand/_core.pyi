@@ -1,0 +1,756 @@
+"""
+violinhand's C++ core: violin and hand models, IK, optimisation, networks, search.
+"""
+from __future__ import annotations
+import collections.abc
+import numpy
+import numpy.typing
+import typing
+__all__: list[str] = ['Digit', 'Hand', 'HandKinematics', 'IkBatchResult', 'IkOptions', 'IkResult', 'IkStatus', 'IkSummary', 'Mlp', 'MlpTrainSummary', 'PlayingPose', 'StopPoint', 'Violin', 'bone_segments', 'skeleton_joint_parents', 'skeleton_joint_paths', 'skeleton_transforms']
+class PlayingPose:
+    """
+    Where the violin sits in the world (Y up, player facing +Z).
+    """
+    def __init__(self) -> None:
+        ...
+    @property
+    def elevation_rad(self) -> float:
+        """
+        Scroll raised.
+        """
+    @elevation_rad.setter
+    def elevation_rad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def nut_position_m(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Nut position in the world, (3,), metres.
+        """
+    @nut_position_m.setter
+    def nut_position_m(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        ...
+    @property
+    def roll_rad(self) -> float:
+        """
+        Top plate turned, E side down.
+        """
+    @roll_rad.setter
+    def roll_rad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def yaw_rad(self) -> float:
+        """
+        Scroll turned to the player's left.
+        """
+    @yaw_rad.setter
+    def yaw_rad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class StopPoint:
+    """
+    A stop of one string, violin frame, metres.
+    """
+    @property
+    def fingerboard_point(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def pad_target(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def resting_point(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def semitones(self) -> int:
+        ...
+    @property
+    def string(self) -> int:
+        ...
+    @property
+    def surface_normal(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def x_m(self) -> float:
+        ...
+class Violin:
+    """
+    A 4/4 violin's geometry. Violin frame: origin at the nut on the fingerboard's centre line, +x toward the bridge, +z away from the fingerboard, +y toward the E string; metres.
+    """
+    pose: PlayingPose
+    def __init__(self) -> None:
+        ...
+    def fingerboard_normal(self, y_m: typing.SupportsFloat | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Unit fingerboard normal at lateral position y, (3,).
+        """
+    def fingerboard_surface_height(self, y_m: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        Height z in metres of the fingerboard's top surface at lateral position y (crown z = 0).
+        """
+    def fingerboard_width(self, x_m: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        Fingerboard width in metres at x metres from the nut.
+        """
+    def height_above_string(self, string: typing.SupportsInt | typing.SupportsIndex, points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Height (N,) in metres of points (N, 3) above the surface of the unpressed string.
+        """
+    def neck_surface_point(self, x_m: typing.SupportsFloat | typing.SupportsIndex, angle_rad: typing.SupportsFloat | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Point (3,) on the neck at x; angle 0 G-side edge, pi/2 bottom, pi E-side edge.
+        """
+    def placements(self, pitch_midi: typing.SupportsInt | typing.SupportsIndex) -> list[tuple[int, int]]:
+        """
+        Every (string, semitones) that sounds the MIDI pitch, lowest string first; [] if none.
+        """
+    def semitones_at(self, x_m: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        Fractional semitones of the stop at x metres from the nut.
+        """
+    def signed_distance(self, points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Signed distance (N,) in metres from points (N, 3) to fingerboard and neck; negative inside.
+        """
+    def stop_distance(self, semitones: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        Distance from the nut of the stop n semitones up: L(1 - 2^(-n/12)).
+        """
+    def stop_point(self, string: typing.SupportsInt | typing.SupportsIndex, semitones: typing.SupportsInt | typing.SupportsIndex) -> StopPoint:
+        """
+        The stop of `string` (0 G .. 3 E) at `semitones`; IndexError outside the fingerboard.
+        """
+    def string_direction(self, string: typing.SupportsInt | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Unit direction of the string from nut to bridge, (3,).
+        """
+    def string_point(self, string: typing.SupportsInt | typing.SupportsIndex, x_m: typing.SupportsFloat | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Centre of the unpressed string at x, (3,), metres.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first unphysical field.
+        """
+    def violin_to_world(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Rigid transform (4, 4) from the violin frame to the world (Y up), column vectors.
+        """
+    @property
+    def fingerboard_cross_radius_m(self) -> float:
+        ...
+    @fingerboard_cross_radius_m.setter
+    def fingerboard_cross_radius_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def fingerboard_edge_thickness_m(self) -> float:
+        ...
+    @fingerboard_edge_thickness_m.setter
+    def fingerboard_edge_thickness_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def fingerboard_end_margin_m(self) -> float:
+        ...
+    @fingerboard_end_margin_m.setter
+    def fingerboard_end_margin_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def fingerboard_length_m(self) -> float:
+        ...
+    @fingerboard_length_m.setter
+    def fingerboard_length_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def fingerboard_width_end_m(self) -> float:
+        ...
+    @fingerboard_width_end_m.setter
+    def fingerboard_width_end_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def fingerboard_width_nut_m(self) -> float:
+        ...
+    @fingerboard_width_nut_m.setter
+    def fingerboard_width_nut_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def highest_semitone(self) -> int:
+        """
+        Highest semitone count still on the fingerboard.
+        """
+    @property
+    def neck_depth_heel_m(self) -> float:
+        ...
+    @neck_depth_heel_m.setter
+    def neck_depth_heel_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def neck_depth_nut_m(self) -> float:
+        ...
+    @neck_depth_nut_m.setter
+    def neck_depth_nut_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def neck_length_m(self) -> float:
+        ...
+    @neck_length_m.setter
+    def neck_length_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def open_pitch_midi(self) -> typing.Annotated[list[int], "FixedSize(4)"]:
+        ...
+    @open_pitch_midi.setter
+    def open_pitch_midi(self, arg0: typing.Annotated[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], "FixedSize(4)"]) -> None:
+        ...
+    @property
+    def string_diameter_m(self) -> typing.Annotated[list[float], "FixedSize(4)"]:
+        ...
+    @string_diameter_m.setter
+    def string_diameter_m(self, arg0: typing.Annotated[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], "FixedSize(4)"]) -> None:
+        ...
+    @property
+    def string_height_end_m(self) -> typing.Annotated[list[float], "FixedSize(4)"]:
+        ...
+    @string_height_end_m.setter
+    def string_height_end_m(self, arg0: typing.Annotated[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], "FixedSize(4)"]) -> None:
+        ...
+    @property
+    def string_height_nut_m(self) -> typing.Annotated[list[float], "FixedSize(4)"]:
+        ...
+    @string_height_nut_m.setter
+    def string_height_nut_m(self, arg0: typing.Annotated[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], "FixedSize(4)"]) -> None:
+        ...
+    @property
+    def string_length_m(self) -> float:
+        ...
+    @string_length_m.setter
+    def string_length_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def string_spread_bridge_m(self) -> float:
+        ...
+    @string_spread_bridge_m.setter
+    def string_spread_bridge_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def string_spread_nut_m(self) -> float:
+        ...
+    @string_spread_nut_m.setter
+    def string_spread_nut_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class Digit:
+    """
+    One digit of the hand: base frame, bone lengths, joint ranges, pad. Lengths in metres, angles in radians. Free angles, in order: flexion 1 (MCP; thumb CMC), abduction 1, flexion 2 (PIP; thumb MCP); flexion 3 (DIP; thumb IP) = flexion3_ratio x flexion 2.
+    """
+    def coupled_angles(self, free_angles: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The four stored angles (4,) from the three free ones (3,), radians.
+        """
+    def pad_in_base(self, free_angles: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Pad point (3,) in the digit's base frame, metres, for free angles (3,), radians.
+        """
+    @property
+    def abduction1_range(self) -> tuple[float, float]:
+        """
+        (min_rad, max_rad) of abduction 1; positive toward the little finger.
+        """
+    @abduction1_range.setter
+    def abduction1_range(self, arg1: tuple[typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def base_orientation(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Hand frame <- digit base frame, unit quaternion (4,) w, x, y, z.
+        """
+    @base_orientation.setter
+    def base_orientation(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        ...
+    @property
+    def base_position(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        MCP head (fingers) or CMC joint (thumb) in the hand frame, (3,), metres.
+        """
+    @base_position.setter
+    def base_position(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        ...
+    @property
+    def flexion1_range(self) -> tuple[float, float]:
+        """
+        (min_rad, max_rad) of flexion 1.
+        """
+    @flexion1_range.setter
+    def flexion1_range(self, arg1: tuple[typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def flexion2_range(self) -> tuple[float, float]:
+        """
+        (min_rad, max_rad) of flexion 2.
+        """
+    @flexion2_range.setter
+    def flexion2_range(self, arg1: tuple[typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def flexion3_ratio(self) -> float:
+        """
+        flexion 3 = ratio x flexion 2.
+        """
+    @flexion3_ratio.setter
+    def flexion3_ratio(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def lower_limits(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Lower limits of the free angles, (3,), radians.
+        """
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def pad_angle_rad(self) -> float:
+        """
+        Where on the sphere the pad touches: from palmar (-Z) toward the tip (+X).
+        """
+    @pad_angle_rad.setter
+    def pad_angle_rad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def pad_radius_m(self) -> float:
+        """
+        Fingertip sphere around the distal bone's end, metres.
+        """
+    @pad_radius_m.setter
+    def pad_radius_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def relaxed_angles(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Relaxed free angles (3,): mid-range curl, no abduction; radians.
+        """
+    @property
+    def segment_length_m(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Proximal, middle, distal phalanx (thumb: metacarpal, proximal, distal), (3,), metres.
+        """
+    @segment_length_m.setter
+    def segment_length_m(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        ...
+    @property
+    def upper_limits(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Upper limits of the free angles, (3,), radians.
+        """
+class HandKinematics:
+    """
+    Forward kinematics of one pose or of N poses (leading N only for batched input). Violin frame, metres.
+    """
+    @property
+    def joint_world(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (N, 21, 4, 4) violin frame <- joint, row-major, p' = M @ p; joints in Hand.joint_names order.
+        """
+    @property
+    def pad_normals(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (N, 5, 3) outward unit pad normals.
+        """
+    @property
+    def pad_points(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (N, 5, 3) pad points, metres.
+        """
+class Hand:
+    """
+    The violinist's left hand. Hand frame: origin at the wrist joint, +X along the middle metacarpal, +Y toward the little finger, +Z out of the back of the hand. Digits 0..4: index, middle, ring, little, thumb.
+    """
+    joint_parents: typing.ClassVar[numpy.ndarray]
+    @staticmethod
+    def adult(size: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> Hand:
+        """
+        The adult hand (Buryanov and Kotiuk 2010), every length times `size`.
+        """
+    def __copy__(self) -> Hand:
+        ...
+    def __deepcopy__(self, memo: dict) -> Hand:
+        ...
+    def digit(self, index: typing.SupportsInt | typing.SupportsIndex) -> Digit:
+        """
+        Digit `index` (0..4), a live view; IndexError outside 0..4.
+        """
+    def forward_kinematics(self, wrist_position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], wrist_orientation: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], angles: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> HandKinematics:
+        """
+        Forward kinematics of one pose or of N. wrist_position (3,) or (N, 3), metres, violin frame; wrist_orientation (4,) or (N, 4), unit quaternions w, x, y, z (violin <- hand); angles (5, 4) or (N, 5, 4), radians, per digit [flexion 1, abduction 1, flexion 2, flexion 3]. A single input applies to every pose of the batched ones. Returns HandKinematics; ValueError on a wrong shape, a non-finite value or a quaternion not of unit length (within 1e-6).
+        """
+    def relaxed_angles(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        All digits relaxed, (5, 4) radians, the layout forward_kinematics takes.
+        """
+    def solve_ik(self, digit: typing.SupportsInt | typing.SupportsIndex, target: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], wrist_position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], wrist_orientation: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, options: IkOptions | None = None) -> IkResult:
+        """
+        Free angles of digit `digit` (0..4) that put its pad on `target` (3,), metres, violin frame, for the wrist at wrist_position (3,), metres, and wrist_orientation (4,), unit quaternion w, x, y, z (violin <- hand). start (3,) radians, default the relaxed pose. An unreachable target gives status UNREACHABLE and the closest pose found inside the limits. ValueError on a wrong shape or a non-finite value, IndexError for a digit outside 0..4.
+        """
+    def solve_ik_batch(self, digits: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], targets: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], wrist_positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], wrist_orientations: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], starts: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, options: IkOptions | None = None) -> IkBatchResult:
+        """
+        solve_ik for N problems at once, without the GIL: digits (N,) int, targets (N, 3) metres, wrist_positions (N, 3) or (3,) for all, wrist_orientations (N, 4) or (4,) for all, starts (N, 3) radians or None (relaxed). Returns IkBatchResult.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first unphysical field.
+        """
+    @property
+    def digits(self) -> list[Digit]:
+        """
+        The five digits (index, middle, ring, little, thumb), live views: setting a field of one changes this hand.
+        """
+    @property
+    def fingertip_top_speed_mps(self) -> float:
+        ...
+    @fingertip_top_speed_mps.setter
+    def fingertip_top_speed_mps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def joint_names(self) -> list[str]:
+        """
+        The 21 joint names in skeleton order: 'wrist', then per digit mcp, pip, dip, tip (thumb: cmc, mcp, ip, tip).
+        """
+    @property
+    def max_spread_rad(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Largest abduction spread index-middle, middle-ring, ring-little, (3,), radians.
+        """
+    @max_spread_rad.setter
+    def max_spread_rad(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        ...
+    @property
+    def wrist_top_speed_mps(self) -> float:
+        ...
+    @wrist_top_speed_mps.setter
+    def wrist_top_speed_mps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class IkStatus:
+    """
+    How a finger IK solve ended.
+    
+    Members:
+    
+      CONVERGED : the pad is on the target (residual <= tolerance_m)
+    
+      UNREACHABLE : stationary inside the limits above tolerance: the closest pose found
+    
+      MAX_ITERATIONS : max_iterations reached first
+    """
+    CONVERGED: typing.ClassVar[IkStatus]
+    MAX_ITERATIONS: typing.ClassVar[IkStatus]
+    UNREACHABLE: typing.ClassVar[IkStatus]
+    __members__: typing.ClassVar[dict[str, IkStatus]]
+    @typing.overload
+    def __eq__(self, other: IkStatus) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: IkStatus) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class IkOptions:
+    """
+    Settings of the finger IK (damped Newton-Raphson with a projected backtracking line search). Metres and radians.
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first setting out of range.
+        """
+    @property
+    def armijo(self) -> float:
+        """
+        Sufficient-decrease constant of the line search.
+        """
+    @armijo.setter
+    def armijo(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def backtrack(self) -> float:
+        """
+        Step factor after a rejected trial.
+        """
+    @backtrack.setter
+    def backtrack(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def damping(self) -> float:
+        """
+        Levenberg damping lambda = damping |r|^2 of the Gauss-Newton steps (> 0).
+        """
+    @damping.setter
+    def damping(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def function_tolerance(self) -> float:
+        ...
+    @function_tolerance.setter
+    def function_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_iterations(self) -> int:
+        """
+        Newton steps at most per descent.
+        """
+    @max_iterations.setter
+    def max_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_line_search_steps(self) -> int:
+        ...
+    @max_line_search_steps.setter
+    def max_line_search_steps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_step_rad(self) -> float:
+        """
+        Longest step of any angle.
+        """
+    @max_step_rad.setter
+    def max_step_rad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def restart_when_stationary(self) -> bool:
+        """
+        Descend again from the 8 corners of the limits when stuck above tolerance.
+        """
+    @restart_when_stationary.setter
+    def restart_when_stationary(self, arg0: bool) -> None:
+        ...
+    @property
+    def second_order_ratio(self) -> float:
+        """
+        Switch to full-Hessian Newton steps once the linear model leaves more than this fraction of |r|.
+        """
+    @second_order_ratio.setter
+    def second_order_ratio(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def step_tolerance_rad(self) -> float:
+        ...
+    @step_tolerance_rad.setter
+    def step_tolerance_rad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def tolerance_m(self) -> float:
+        """
+        Converged when |pad - target| <= this.
+        """
+    @tolerance_m.setter
+    def tolerance_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class IkSummary:
+    """
+    What one solve did.
+    """
+    @property
+    def initial_residual_m(self) -> float:
+        """
+        |pad - target| at the start (projected into the limits), metres.
+        """
+    @property
+    def iterations(self) -> int:
+        """
+        Newton steps, restarts included.
+        """
+    @property
+    def residual_m(self) -> float:
+        """
+        |pad - target| at the answer, metres.
+        """
+    @property
+    def status(self) -> IkStatus:
+        ...
+class IkResult:
+    """
+    One finger IK answer.
+    """
+    @property
+    def angles(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Free angles (3,) [flexion 1, abduction 1, flexion 2], radians, inside the limits.
+        """
+    @property
+    def summary(self) -> IkSummary:
+        ...
+class IkBatchResult:
+    """
+    Answers of solve_ik_batch, index-aligned with its targets.
+    """
+    @property
+    def angles(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (N, 3) free angles, radians, inside the limits.
+        """
+    @property
+    def initial_residual_m(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (N,) the same at the start.
+        """
+    @property
+    def iterations(self) -> numpy.typing.NDArray[numpy.int32]:
+        """
+        (N,) Newton steps, restarts included.
+        """
+    @property
+    def residual_m(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (N,) |pad - target| at the answer, metres.
+        """
+    @property
+    def status(self) -> numpy.typing.NDArray[numpy.int32]:
+        """
+        (N,) int: IkStatus values.
+        """
+class MlpTrainSummary:
+    """
+    What Mlp.train did. Costs are E = mean over examples of 1/2 |output - target|^2 in network units (after output scaling).
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def best_epoch(self) -> int:
+        """
+        Epoch whose parameters were kept, an index into the curves; -1: the initial ones.
+        """
+    @property
+    def cost_per_epoch(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Training cost after each epoch, (epochs,).
+        """
+    @property
+    def epochs(self) -> int:
+        """
+        Epochs run.
+        """
+    @property
+    def final_cost(self) -> float:
+        """
+        Cost of the parameters the network holds now (those after best_epoch).
+        """
+    @property
+    def final_validation_cost(self) -> float:
+        ...
+    @property
+    def initial_cost(self) -> float:
+        ...
+    @property
+    def initial_validation_cost(self) -> float:
+        """
+        NaN without validation examples.
+        """
+    @property
+    def status(self) -> str:
+        """
+        'hit_max_epochs', 'cost_too_small', 'validation_stalled' or 'diverged'.
+        """
+    @property
+    def validation_cost_per_epoch(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Validation cost after each epoch, (epochs,); (0,) without validation examples.
+        """
+class Mlp:
+    """
+    A fully connected network: u = input_scale * x + input_offset, h[l+1] = f_l(W_l h[l] + b_l), y = (h[L] - output_offset) / output_scale.
+    """
+    @staticmethod
+    def from_arrays(arrays: dict) -> Mlp:
+        """
+        The network that to_arrays described; ValueError on a missing or misshapen entry.
+        """
+    def __init__(self, layer_sizes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], activations: collections.abc.Sequence[str], seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        """
+        layer_sizes: inputs, hidden layers..., outputs (e.g. [3, 6, 3]); activations: one of 'binary_sigmoid', 'tanh', 'relu', 'linear' per layer of weights; seed: initial weights (Glorot or He uniform), biases zero, scalings identity.
+        """
+    def __repr__(self) -> str:
+        ...
+    def cost(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], y: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> float:
+        """
+        E = mean over examples of 1/2 |output - target|^2, network units.
+        """
+    def fit_scaling(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], y: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], input_low: typing.SupportsFloat | typing.SupportsIndex = -1.0, input_high: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
+        """
+        Fit the input map to x's per-feature range (onto [input_low, input_high]) and the output map to y's (onto [0.1, 0.9] for a sigmoid output, [-0.9, 0.9] tanh, [0.1, 0.9] ReLU, [-1, 1] linear).
+        """
+    def forward(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Outputs (N, output_size) of inputs x (N, input_size), data units.
+        """
+    def gradient(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], y: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        dE/d(parameters), (parameter_count,), by backpropagation.
+        """
+    def to_arrays(self) -> dict:
+        """
+        Dict of numpy arrays: layer_sizes (L+1,) int64, activations (L,) str, layer<l>/weights (n[l+1], n[l]), layer<l>/biases (n[l+1],), input_scale, input_offset (n[0],), output_scale, output_offset (n[L],).
+        """
+    def train(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], y: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], *, epochs: typing.SupportsInt | typing.SupportsIndex = 100, learning_rate: typing.SupportsFloat | typing.SupportsIndex = 0.04, batch_size: typing.SupportsInt | typing.SupportsIndex = 1, optimizer: str = 'sgd', momentum: typing.SupportsFloat | typing.SupportsIndex = 0.0, adam_beta1: typing.SupportsFloat | typing.SupportsIndex = 0.9, adam_beta2: typing.SupportsFloat | typing.SupportsIndex = 0.999, adam_epsilon: typing.SupportsFloat | typing.SupportsIndex = 1e-08, shuffle: bool = True, seed: typing.SupportsInt | typing.SupportsIndex = 0, cost_tolerance: typing.SupportsFloat | typing.SupportsIndex = 0.0, validation_patience: typing.SupportsInt | typing.SupportsIndex = 0, validation: tuple[typing.Annotated[numpy.typing.ArrayLike, numpy.float64], typing.Annotated[numpy.typing.ArrayLike, numpy.float64]] | None = None) -> MlpTrainSummary:
+        """
+        Train on x (N, input_size) -> y (N, output_size), data units, with the current scalings (call fit_scaling first). Defaults: the paper's online SGD, learning rate 0.04. optimizer 'sgd' or 'adam'; validation: (x, y) to watch, and with validation_patience > 0 early stopping that keeps the best validation epoch. Same network, data and options give the same weights bit for bit.
+        """
+    @property
+    def activations(self) -> list[str]:
+        ...
+    @property
+    def input_size(self) -> int:
+        ...
+    @property
+    def layer_sizes(self) -> list[int]:
+        ...
+    @property
+    def output_size(self) -> int:
+        ...
+    @property
+    def parameter_count(self) -> int:
+        ...
+    @property
+    def parameters(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Every weight and bias, (parameter_count,): per layer W_l row-major (rows = units of layer l+1), then b_l.
+        """
+    @parameters.setter
+    def parameters(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        ...
+def bone_segments(hand: Hand | None = None) -> dict:
+    """
+    The hand's visible body as rounded segments, each rigidly bound to one joint: a dict of 'name' (M names), 'joint' (M,) skeleton joint index, 'start' and 'end' (M, 3) in that joint's frame, metres, 'radius' (M, 2) radii at start and end, metres.
+    """
+def skeleton_joint_parents() -> list[int]:
+    """
+    Parent index of each joint in skeleton order (-1 for the wrist).
+    """
+def skeleton_joint_paths(hand: Hand | None = None) -> list[str]:
+    """
+    Joint paths in skeleton order ('wrist', 'wrist/index_mcp', ...), as UsdSkel's joints attribute takes them; hand None = the adult hand.
+    """
+def skeleton_transforms(wrist_position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], wrist_orientation: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], finger_angles: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], thumb_angles: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], hand: Hand | None = None) -> dict:
+    """
+    Joint transforms of N poses by forward kinematics. In: wrist_position (N, 3) metres, violin frame; wrist_orientation (N, 4) unit quaternions w, x, y, z (violin <- hand); finger_angles (N, 4, 4) radians [MCP flexion, MCP abduction, PIP, DIP] per finger index..little; thumb_angles (N, 4) radians [CMC flexion, CMC abduction, MCP, IP]. Out, a dict: 'translations' (N, 21, 3) joint origins in the parent frame, metres; 'rotations' (N, 21, 4) parent <- joint quaternions w, x, y, z, each on the previous frame's hemisphere; 'skeleton_transforms' (N, 21, 4, 4) violin frame <- joint, p' = M @ p.
+    """
+__version__: str = '0.1.0'
