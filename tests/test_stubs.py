@@ -17,4 +17,6 @@ def test_committed_stub_equals_a_fresh_generation(tmp_path: Path) -> None:
         capture_output=True,
     )
     generated = (tmp_path / "violinhand" / "_core.pyi").read_text()
-    assert generated == COMMITTED.read_text(), "python/violinhand/_core.pyi is stale: run make stubs"
+    assert generated == COMMITTED.read_text(), (
+        "python/violinhand/_core.pyi is stale: run make stubs"
+    )

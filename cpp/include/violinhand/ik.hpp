@@ -22,10 +22,12 @@ namespace violinhand {
 
 /// Settings of the finger IK. Residuals in metres, angles in radians.
 struct IkOptions {
-  /// Converged when |r| <= tolerance_m (1e-8 m: a thousandth of the pad's deformation under
-  /// playing force, and far below the 1 micrometre the round-trip tests demand).
+  /// Converged when |r| <= tolerance_m. 1e-8 m lies far below the millimetre the pad yields
+  /// when it presses a string and the micrometre the round-trip tests demand; near a reachable
+  /// target each step squares the error, so the tight tolerance costs about one step.
   double tolerance_m = 1e-8;
-  /// Newton steps at most; each step costs one evaluation of r and J, plus one per halving.
+  /// Newton steps at most per descent (each restart gets as many again); a step costs one
+  /// evaluation of r and J, one more per halving, and six more once it is a Newton step.
   int max_iterations = 100;
   /// Levenberg damping lambda = damping * |r|^2 of the Gauss-Newton steps (Yamashita and
   /// Fukushima 2001): it vanishes at a reachable target, so convergence stays quadratic, and
