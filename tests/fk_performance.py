@@ -60,9 +60,10 @@ def fk_performance(
     notes: list[tuple[int, int, int]] | None = None,
     note_s: float = 0.25,
     lead_s: float = 0.1,
+    hand: violinhand.Hand | None = None,
 ) -> SimpleNamespace:
     """A Performance-shaped object: the notes played one after another, each `note_s` long,
-    the first after `lead_s` of silence."""
+    the first after `lead_s` of silence, by `hand` (None = the adult hand)."""
     notes = G_MAJOR if notes is None else notes
     violin = violinhand.Violin()
     rotation = hand_orientation()
@@ -81,9 +82,10 @@ def fk_performance(
     # Pads in the hand frame (wrist at the origin) with the active curl.
     identity = np.tile([1.0, 0.0, 0.0, 0.0], (1, 1))
     active = np.tile(ACTIVE_ANGLES, (1, 4, 1))
-    pads = _core.skeleton_transforms(np.zeros((1, 3)), identity, active, np.array([THUMB_ANGLES]))[
-        "skeleton_transforms"
-    ][0, TIP_JOINT, :3, 3]
+    at_origin = _core.skeleton_transforms(
+        np.zeros((1, 3)), identity, active, np.array([THUMB_ANGLES]), hand=hand
+    )
+    pads = at_origin["skeleton_transforms"][0][TIP_JOINT, :3, 3]
     current_wrist = None
     wrist_of_note = []
     for pitch, string, finger in notes:
@@ -111,7 +113,7 @@ def fk_performance(
         bow_pose[i] = _bow_pose(violin, string, bow_position[i])
     orientation = np.tile(quaternion_of(rotation), (n, 1))
     thumb = np.tile(THUMB_ANGLES, (n, 1))
-    joints = _core.skeleton_transforms(wrist, orientation, finger_angles, thumb)
+    joints = _core.skeleton_transforms(wrist, orientation, finger_angles, thumb, hand=hand)
     tips = joints["skeleton_transforms"][:, TIP_JOINT][:, :, :3, 3]
     return SimpleNamespace(
         fps=fps,

@@ -86,6 +86,22 @@ def test_every_stopped_note_is_under_its_fingertip(stage, performance) -> None:
     """By Pixar's skeleton evaluation: at the middle of each stopped note, the tip joint of
     the note's finger is on the note's contact, and that contact is the violin model's stop
     point placed in the world."""
+    _check_fingertips_on_contacts(stage, performance)
+
+
+def test_a_smaller_hand_plays_the_same_notes(tmp_path) -> None:
+    hand = violinhand.Hand.adult(0.8)
+    performance = fk_performance(hand=hand)
+    stage = Usd.Stage.Open(str(usd.write_usd(performance, tmp_path / "small.usda", hand=hand)))
+    _check_fingertips_on_contacts(stage, performance)
+    _, query = _skeleton_query(stage)
+    rest = np.array(query.GetSkeleton().GetRestTransformsAttr().Get())
+    # The index's proximal phalanx, from its MCP to its PIP, is 0.8 x 39.8 mm long.
+    pip = list(query.GetJointOrder()).index("wrist/index_mcp/index_pip")
+    assert np.linalg.norm(rest[pip][3, :3]) == pytest.approx(0.8 * 0.0398, abs=1e-6)
+
+
+def _check_fingertips_on_contacts(stage: Usd.Stage, performance) -> None:
     _, query = _skeleton_query(stage)
     assert query.GetAnimQuery(), "the animation is bound"
     joints = [str(j).rsplit("/", 1)[-1] for j in query.GetJointOrder()]

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Any
 
 import numpy as np
 
@@ -197,7 +196,7 @@ def _body_outline(samples: int = 40) -> np.ndarray:
     return np.array(out)
 
 
-def _body_mesh(violin: Any) -> Mesh:
+def _body_mesh(violin: _core.Violin) -> Mesh:
     half = _body_outline()
     x0 = violin.neck_length_m
     # Full outline counter-clockwise about +z: down the E side (+y), back up the G side.
@@ -222,7 +221,7 @@ def _body_mesh(violin: Any) -> Mesh:
     return _ring_mesh(np.array(rings), back_pole, top_pole)
 
 
-def _neck_mesh(violin: Any) -> Mesh:
+def _neck_mesh(violin: _core.Violin) -> Mesh:
     xs = np.linspace(0.0, violin.neck_length_m, 12)
     angles = np.linspace(0.0, math.pi, 13)
     rings = [[violin.neck_surface_point(x, a) for a in angles] for x in xs]
@@ -234,7 +233,7 @@ def _neck_mesh(violin: Any) -> Mesh:
     return grid.reshape(-1, 3), np.full(len(faces), 4), faces.reshape(-1)
 
 
-def _fingerboard_mesh(violin: Any) -> Mesh:
+def _fingerboard_mesh(violin: _core.Violin) -> Mesh:
     xs = np.linspace(0.0, violin.fingerboard_length_m, 16)
     across = np.linspace(-0.5, 0.5, 13)
     rings = []
@@ -250,7 +249,7 @@ def _fingerboard_mesh(violin: Any) -> Mesh:
     return _ring_mesh(rings_array, rings_array[0].mean(axis=0), rings_array[-1].mean(axis=0))
 
 
-def _bridge_mesh(violin: Any) -> Mesh:
+def _bridge_mesh(violin: _core.Violin) -> Mesh:
     x = violin.string_length_m
     foot = -NECK_PROJECTION_M + 0.9 * TOP_ARCH_M
     crown = [violin.string_point(s, x) for s in range(4)]
@@ -318,7 +317,7 @@ def _peg_meshes() -> list[Mesh]:
     return pegs
 
 
-def hand_segment_meshes(hand: Any = None) -> list[tuple[str, int, Mesh]]:
+def hand_segment_meshes(hand: _core.Hand | None = None) -> list[tuple[str, int, Mesh]]:
     """The hand's body: per bone segment its name, the joint it moves with, and its mesh in
     that joint's frame (see _core.bone_segments)."""
     segments = _core.bone_segments(hand=hand)
@@ -335,7 +334,7 @@ def hand_segment_meshes(hand: Any = None) -> list[tuple[str, int, Mesh]]:
     ]
 
 
-def instrument_meshes(violin: Any) -> dict[str, tuple[Mesh, str]]:
+def instrument_meshes(violin: _core.Violin) -> dict[str, tuple[Mesh, str]]:
     """The violin's static parts in the violin frame, each with the name of its material."""
     parts = {
         "Body": (_body_mesh(violin), "Wood"),
@@ -350,7 +349,7 @@ def instrument_meshes(violin: Any) -> dict[str, tuple[Mesh, str]]:
     return parts
 
 
-def string_meshes(violin: Any) -> list[Mesh]:
+def string_meshes(violin: _core.Violin) -> list[Mesh]:
     """The four strings, G to E, from the nut to the bridge at their true diameters."""
     return [
         _rounded_segment(

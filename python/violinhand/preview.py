@@ -74,7 +74,9 @@ class _Scene:
     """The hand, fingerboard, neck and strings of one performance, drawable at any frame
     from the player's eyes."""
 
-    def __init__(self, performance: PerformanceLike, hand: Any, violin: Any) -> None:
+    def __init__(
+        self, performance: PerformanceLike, hand: _core.Hand | None, violin: _core.Violin | None
+    ) -> None:
         self.violin = violin if violin is not None else _core.Violin()
         self.to_world = self.violin.violin_to_world()
         self.frames = _core.skeleton_transforms(
@@ -223,8 +225,8 @@ def contact_sheet(
     performance: PerformanceLike,
     path: str | os.PathLike[str],
     *,
-    hand: Any = None,
-    violin: Any = None,
+    hand: _core.Hand | None = None,
+    violin: _core.Violin | None = None,
     max_snapshots: int = MAX_SNAPSHOTS,
 ) -> Path:
     """A grid of snapshots, one per note group (at most `max_snapshots`, evenly chosen), of
@@ -262,7 +264,9 @@ def contact_sheet(
     return _save(figure, target)
 
 
-def fingertip_heights(performance: PerformanceLike, violin: Any = None) -> np.ndarray:
+def fingertip_heights(
+    performance: PerformanceLike, violin: _core.Violin | None = None
+) -> np.ndarray:
     """Height (N, 4) in metres of each fingertip's pad point above the surface of the string
     nearest to it across the fingerboard."""
     violin = violin if violin is not None else _core.Violin()
@@ -282,7 +286,10 @@ def fingertip_heights(performance: PerformanceLike, violin: Any = None) -> np.nd
 
 
 def fingertip_plot(
-    performance: PerformanceLike, path: str | os.PathLike[str], *, violin: Any = None
+    performance: PerformanceLike,
+    path: str | os.PathLike[str],
+    *,
+    violin: _core.Violin | None = None,
 ) -> Path:
     """Each fingertip's height over the strings against time, one panel per finger, shaded
     by its state, with the fingering (finger, string, position) under the time axis."""
@@ -344,8 +351,8 @@ def preview_video(
     performance: PerformanceLike,
     path: str | os.PathLike[str],
     *,
-    hand: Any = None,
-    violin: Any = None,
+    hand: _core.Hand | None = None,
+    violin: _core.Violin | None = None,
     fps: float = VIDEO_FPS,
 ) -> Path:
     """The player's view as an H.264 MP4 at `fps` (needs ffmpeg: RuntimeError without)."""
@@ -382,8 +389,8 @@ def write_previews(
     prefix: str | os.PathLike[str],
     *,
     video: bool = False,
-    hand: Any = None,
-    violin: Any = None,
+    hand: _core.Hand | None = None,
+    violin: _core.Violin | None = None,
 ) -> dict[str, Path]:
     """Write `<prefix>_contact_sheet.png`, `<prefix>_fingertips.png` and, with `video` and
     ffmpeg present, `<prefix>.mp4`; return what was written by kind."""

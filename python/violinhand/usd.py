@@ -97,8 +97,8 @@ def write_usd(
     performance: PerformanceLike,
     path: str | os.PathLike[str],
     *,
-    hand: Any = None,
-    violin: Any = None,
+    hand: _core.Hand | None = None,
+    violin: _core.Violin | None = None,
 ) -> Path:
     """Write `performance` as a USD stage; the format follows the extension (.usda, .usdc,
     .usdz). The file appears complete or not at all: it is written beside the target under a
@@ -123,7 +123,12 @@ def _export(stage: Usd.Stage, path: str) -> None:
         raise OSError(f"USD could not write {path!r}")
 
 
-def build_stage(performance: PerformanceLike, *, hand: Any = None, violin: Any = None) -> Usd.Stage:
+def build_stage(
+    performance: PerformanceLike,
+    *,
+    hand: _core.Hand | None = None,
+    violin: _core.Violin | None = None,
+) -> Usd.Stage:
     """The performance as an in-memory USD stage (see the module's docstring)."""
     violin = violin if violin is not None else _core.Violin()
     fps = float(performance.fps)
@@ -163,7 +168,7 @@ def build_stage(performance: PerformanceLike, *, hand: Any = None, violin: Any =
     return stage
 
 
-def note_contacts(performance: PerformanceLike, violin: Any = None) -> np.ndarray:
+def note_contacts(performance: PerformanceLike, violin: _core.Violin | None = None) -> np.ndarray:
     """World position (M, 3) of each note's contact, metres: a stopped note's stop point (the
     top of the pressed string under the pad), an open string's point under the bow's hair at
     the note's middle frame."""
@@ -187,7 +192,7 @@ def note_contacts(performance: PerformanceLike, violin: Any = None) -> np.ndarra
     return contacts
 
 
-def _string_point_under_hair(violin: Any, string: int, bow_pose: np.ndarray) -> np.ndarray:
+def _string_point_under_hair(violin: _core.Violin, string: int, bow_pose: np.ndarray) -> np.ndarray:
     """The point of the string's centre line nearest to the hair's line (violin frame)."""
     nut = violin.string_point(string, 0.0)
     direction = violin.string_direction(string)
@@ -206,7 +211,7 @@ def _string_point_under_hair(violin: Any, string: int, bow_pose: np.ndarray) -> 
     return nut + along * direction
 
 
-def _record_notes(prim: Usd.Prim, performance: PerformanceLike, violin: Any) -> None:
+def _record_notes(prim: Usd.Prim, performance: PerformanceLike, violin: _core.Violin) -> None:
     notes = performance.notes
     columns: Sequence[tuple[str, Any, Any]] = (
         ("onset", Sdf.ValueTypeNames.DoubleArray, Vt.DoubleArray),
@@ -250,7 +255,7 @@ def _matrix(m: np.ndarray) -> Gf.Matrix4d:
 
 
 def _define_skeleton(
-    stage: Usd.Stage, frames: dict[str, np.ndarray], codes: np.ndarray, hand: Any
+    stage: Usd.Stage, frames: dict[str, np.ndarray], codes: np.ndarray, hand: _core.Hand | None
 ) -> UsdSkel.Skeleton:
     joints = _core.skeleton_joint_paths(hand=hand)
     skeleton = UsdSkel.Skeleton.Define(stage, SKELETON_PATH)
@@ -294,7 +299,7 @@ def _define_hand_body(
     stage: Usd.Stage,
     skeleton: UsdSkel.Skeleton,
     frames: dict[str, np.ndarray],
-    hand: Any,
+    hand: _core.Hand | None,
     material: UsdShade.Material,
 ) -> None:
     bind = frames["skeleton_transforms"][0]
@@ -329,7 +334,7 @@ def _define_mesh(
 
 
 def _define_instrument(
-    stage: Usd.Stage, violin: Any, materials: dict[str, UsdShade.Material]
+    stage: Usd.Stage, violin: _core.Violin, materials: dict[str, UsdShade.Material]
 ) -> list[UsdGeom.Mesh]:
     UsdGeom.Xform.Define(stage, INSTRUMENT_PATH)
     for name, (mesh, material) in geometry.instrument_meshes(violin).items():
