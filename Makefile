@@ -13,7 +13,8 @@ JOBS   ?= $(shell nproc)
 DEBIAN_PACKAGES := g++ libglm-dev libceres-dev libeigen3-dev libgtest-dev libbenchmark-dev ffmpeg
 # Python packages the build needs inside the venv (the build runs without isolation so that
 # its directory, build/{wheel_tag}, is reused and a rebuild is incremental).
-BUILD_REQUIREMENTS := scikit-build-core pybind11 cmake ninja
+# pybind11 is pinned because the generated _core stubs (make stubs) print its signatures.
+BUILD_REQUIREMENTS := scikit-build-core pybind11==3.1.0 cmake ninja
 
 CMAKE := $(BIN)/cmake
 CMAKE_CPP_FLAGS := -G Ninja -DCMAKE_MAKE_PROGRAM=$(abspath $(BIN)/ninja) \

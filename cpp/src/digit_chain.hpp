@@ -37,27 +37,33 @@ void EvaluatePlanarDigit(const DigitModel& digit, const T& flexion1, const T& ab
                          const T& flexion2, const T& flexion3, PlanarDigit<T>& c) {
   using std::cos;
   using std::sin;
-  c.cos_abduction = cos(abduction1);
-  c.sin_abduction = sin(abduction1);
+  // Inputs and constants in locals first: stores into `c` could alias them, and a reload
+  // between sin(x) and cos(x) keeps the compiler from fusing the two into one sincos.
+  const T abduction = abduction1;
   const T phi[3] = {flexion1, flexion1 + flexion2, flexion1 + flexion2 + flexion3};
+  const double length[3] = {digit.segment_length_m[0], digit.segment_length_m[1],
+                            digit.segment_length_m[2]};
+  const double pad_angle = digit.pad_angle_rad;
+  const double pad_radius = digit.pad_radius_m;
+  c.cos_abduction = cos(abduction);
+  c.sin_abduction = sin(abduction);
   T u(0.0), w(0.0);
   for (int k = 0; k < 3; ++k) {
     c.cos_phi[k] = cos(phi[k]);
     c.sin_phi[k] = sin(phi[k]);
-    u += digit.segment_length_m[k] * c.cos_phi[k];
-    w -= digit.segment_length_m[k] * c.sin_phi[k];
+    u += length[k] * c.cos_phi[k];
+    w -= length[k] * c.sin_phi[k];
     c.u[k] = u;
     c.w[k] = w;
   }
   // The pad direction (sin p, 0, -cos p) of the distal frame, p = pad_angle_rad, turned by
   // Ry(phi_2): in-plane (sin(p - phi_2), -cos(p - phi_2)).
-  const double pad_angle = digit.pad_angle_rad;  // one load: sin and cos become one sincos
   c.sin_pad = std::sin(pad_angle);
   c.cos_pad = std::cos(pad_angle);
   c.normal_u = c.sin_pad * c.cos_phi[2] - c.cos_pad * c.sin_phi[2];
   c.normal_w = -(c.cos_pad * c.cos_phi[2] + c.sin_pad * c.sin_phi[2]);
-  c.pad_u = u + digit.pad_radius_m * c.normal_u;
-  c.pad_w = w + digit.pad_radius_m * c.normal_w;
+  c.pad_u = u + pad_radius * c.normal_u;
+  c.pad_w = w + pad_radius * c.normal_w;
 }
 
 /// Pad point of `digit` in its base frame for free angles (flexion 1, abduction 1, flexion 2),
