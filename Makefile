@@ -16,11 +16,17 @@ DEBIAN_PACKAGES := g++ libglm-dev libceres-dev libeigen3-dev libgtest-dev libben
 # pybind11 is pinned because the generated _core stubs (make stubs) print its signatures.
 BUILD_REQUIREMENTS := scikit-build-core pybind11==3.1.0 cmake ninja
 
+# Blender (bpy from PyPI) lives in its own venv: it carries its own USD, so it never shares a
+# process with the package; the package drives it through a subprocess.
+BLENDER_VENV := .venv-blender
+BLENDER_REQUIREMENT := bpy==4.2.0
+export VIOLINHAND_BLENDER ?= $(abspath $(BLENDER_VENV)/bin/python)
+
 CMAKE := $(BIN)/cmake
 CMAKE_CPP_FLAGS := -G Ninja -DCMAKE_MAKE_PROGRAM=$(abspath $(BIN)/ninja) \
   -DVIOLINHAND_BUILD_PYTHON=OFF -DVIOLINHAND_BUILD_TESTS=ON -DVIOLINHAND_BUILD_BENCH=ON
 
-.PHONY: demo test bench deps install cpp-test cpp-test-sanitized py-test lint stubs clean
+.PHONY: demo test bench deps install blender cpp-test cpp-test-sanitized py-test lint stubs clean
 
 demo: install
 	$(BIN)/python examples/demo.py
@@ -46,6 +52,14 @@ $(VENV)/.ready: pyproject.toml
 	$(BIN)/pip install -q $(BUILD_REQUIREMENTS)
 	touch $@
 
+$(BLENDER_VENV)/.ready:
+	$(PYTHON) -m venv $(BLENDER_VENV)
+	$(BLENDER_VENV)/bin/pip install -q --upgrade pip
+	$(BLENDER_VENV)/bin/pip install -q $(BLENDER_REQUIREMENT)
+	touch $@
+
+blender: $(BLENDER_VENV)/.ready
+
 install: deps $(VENV)/.ready
 	$(BIN)/pip install -q --no-build-isolation ".[test]"
 
@@ -61,7 +75,7 @@ cpp-test-sanitized: deps $(VENV)/.ready
 	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  $(BIN)/ctest --test-dir build/sanitized --output-on-failure -j $(JOBS)
 
-py-test: install
+py-test: install blender
 	$(BIN)/python -m pytest
 
 bench: install cpp-test

@@ -1,0 +1,166 @@
+"""Blender, a second and independent program, imports our stage and plays the score.
+
+Blender's USD importer builds an armature from the UsdSkel skeleton and bakes the animation
+into keys; we read the bones back from Blender's evaluated pose. Needs a Python with bpy
+(`make blender`, found through VIOLINHAND_BLENDER) and is skipped, saying why, without one.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import sys
+from pathlib import Path
+
+import matplotlib.image
+import numpy as np
+import pytest
+from pxr import Usd, UsdGeom, UsdShade
+
+sys.path.insert(0, str(Path(__file__).parent))
+from fk_performance import fk_performance  # noqa: E402
+from violinhand import render  # noqa: E402
+from violinhand.usd import write_usd  # noqa: E402
+
+FINGER_NAMES = ["index", "middle", "ring", "little"]
+
+pytestmark = pytest.mark.skipif(
+    not (os.environ.get(render.ENVIRONMENT_VARIABLE) or shutil.which("blender"))
+    or not Path(os.environ.get(render.ENVIRONMENT_VARIABLE, "/")).exists(),
+    reason="no Blender: run `make blender` or set VIOLINHAND_BLENDER",
+)
+
+
+@pytest.fixture(scope="module")
+def stage_path(tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("blender") / "performance.usda"
+    write_usd(fk_performance(), path)
+    return path
+
+
+@pytest.fixture(scope="module")
+def stage(stage_path) -> Usd.Stage:
+    return Usd.Stage.Open(str(stage_path))
+
+
+def _notes(stage: Usd.Stage) -> dict[str, np.ndarray]:
+    root = stage.GetDefaultPrim()
+    return {
+        name: np.array(root.GetAttribute(f"violinhand:notes:{name}").Get())
+        for name in ("onset", "duration", "finger", "contact")
+    }
+
+
+@pytest.fixture(scope="module")
+def playback(stage, stage_path) -> dict:
+    notes = _notes(stage)
+    fps = stage.GetTimeCodesPerSecond()
+    frames = np.rint((notes["onset"] + notes["duration"] / 2) * fps).astype(int)
+    bones = [f"{name}_tip" for name in FINGER_NAMES]
+    return render.blender_playback(stage_path, sorted(set(frames.tolist())), bones, ["Bow"])
+
+
+def test_blender_plays_every_stopped_note_under_its_fingertip(stage, playback) -> None:
+    notes = _notes(stage)
+    fps = stage.GetTimeCodesPerSecond()
+    contacts = render.usd_to_blender(notes["contact"])
+    stopped = np.flatnonzero(notes["finger"] > 0)
+    assert stopped.size > 0
+    for i in stopped:
+        frame = int(np.rint((notes["onset"][i] + notes["duration"][i] / 2) * fps))
+        bone = f"{FINGER_NAMES[notes['finger'][i] - 1]}_tip"
+        head = np.array(playback["heads"][str(frame)][bone])
+        error_mm = 1000 * np.linalg.norm(head - contacts[i])
+        assert error_mm < 1.0, f"note {i}: Blender's {bone} is {error_mm:.3f} mm off its contact"
+
+
+def test_frame_range_and_keys_are_the_stage_time_codes(stage, playback) -> None:
+    start, end = int(stage.GetStartTimeCode()), int(stage.GetEndTimeCode())
+    assert (playback["frame_start"], playback["frame_end"]) == (start, end)
+    # One key per time code on the armature: played at the stage's rate, Blender's frames are
+    # the stage's frames. (Blender 4.2's importer keeps the scene's own rate setting; our
+    # renders set it from the stage's timeCodesPerSecond.)
+    keys = playback["keyframes"]["LeftHand"]
+    assert keys == [float(frame) for frame in range(start, end + 1)]
+
+
+def test_the_bow_moves_as_authored(stage, playback) -> None:
+    bow = stage.GetPrimAtPath("/Violinist/ViolinFrame/Bow")
+    origins = []
+    for frame, objects in playback["origins"].items():
+        authored = UsdGeom.Xformable(bow).ComputeLocalToWorldTransform(float(frame))
+        expected = render.usd_to_blender(np.array(authored.ExtractTranslation()))
+        np.testing.assert_allclose(objects["Bow"], expected, atol=1e-6)
+        origins.append(objects["Bow"])
+    assert np.ptp(np.array(origins), axis=0).max() > 0.01, "the bow travels"
+
+
+def test_hand_meshes_come_in_skinned_and_every_mesh_coloured_as_authored(stage, playback) -> None:
+    authored = {}
+    for prim in stage.Traverse():
+        if prim.IsA(UsdShade.Material):
+            colour = UsdShade.Shader(prim.GetChild("Surface")).GetInput("diffuseColor")
+            # A colour read from the mesh's displayColor primvar has no value of its own.
+            authored[prim.GetName()] = (
+                None if colour.HasConnectedSource() else np.array(colour.Get())
+            )
+    bones = set(playback["armatures"]["LeftHand"])
+    hand_meshes = {
+        p.GetName() for p in stage.GetPrimAtPath("/Violinist/ViolinFrame/HandBody").GetChildren()
+    }
+    meshes = {mesh["name"]: mesh for mesh in playback["meshes"]}
+    assert hand_meshes <= meshes.keys()
+    for name in hand_meshes:
+        mesh = meshes[name]
+        assert mesh["armatures"] == ["LeftHand"], name
+        assert len(mesh["vertex_groups"]) == 1 and mesh["vertex_groups"][0] in bones, name
+    for mesh in playback["meshes"]:
+        assert mesh["materials"], f"{mesh['name']} has no material"
+        for material in mesh["materials"]:
+            expected = authored[material["name"]]
+            if expected is None:
+                assert "displayColor" in mesh["color_attributes"], mesh["name"]
+            else:
+                np.testing.assert_allclose(material["base_color"][:3], expected, atol=1e-3)
+
+
+def test_a_render_shows_the_hand(stage_path, tmp_path) -> None:
+    still = render.render(
+        stage_path,
+        tmp_path / "still.png",
+        frames="30:30",
+        samples=4,
+        resolution=(96, 54),
+        progress=False,
+    )
+    image = matplotlib.image.imread(still)
+    assert image.shape[:2] == (54, 96)
+    # The background is a flat grey; the hand and violin make the picture vary.
+    assert image[..., :3].std() > 0.05
+
+
+def test_a_clip_is_encoded(stage_path, tmp_path) -> None:
+    clip = render.render(
+        stage_path,
+        tmp_path / "clip.gif",
+        frames="0:20:10",
+        samples=2,
+        resolution=(48, 32),
+        progress=False,
+    )
+    assert clip.stat().st_size > 0
+    assert not list(tmp_path.glob(".*partial*"))
+
+
+def test_bad_render_arguments_are_value_errors(stage_path, tmp_path) -> None:
+    with pytest.raises(ValueError, match="camera"):
+        render.render(stage_path, tmp_path / "x.png", camera="ceiling")
+    with pytest.raises(ValueError, match="frames"):
+        render.render(stage_path, tmp_path / "x.png", frames="a:b")
+    with pytest.raises(ValueError, match="outside"):
+        render.render(stage_path, tmp_path / "x.png", frames="100000:100010")
+    with pytest.raises(ValueError, match="must end in"):
+        render.render(stage_path, tmp_path / "x.avi")
+    with pytest.raises(FileNotFoundError, match="no stage"):
+        render.render(tmp_path / "missing.usda", tmp_path / "x.png")
+    assert not list(tmp_path.iterdir())
