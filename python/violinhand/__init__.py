@@ -17,6 +17,7 @@ from violinhand._core import (
     __version__,
 )
 from violinhand.mlp_io import load_networks, save_networks
+from violinhand.score import Score, load_score
 
 __all__ = [
     "Digit",
@@ -30,9 +31,11 @@ __all__ = [
     "Mlp",
     "MlpTrainSummary",
     "PlayingPose",
+    "Score",
     "StopPoint",
     "Violin",
     "__version__",
     "load_networks",
+    "load_score",
     "save_networks",
 ]
