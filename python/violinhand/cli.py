@@ -1,0 +1,142 @@
+"""The `violinhand` console script.
+
+Each subcommand is a function registered with `@command(name, help, configure)`, where
+`configure` adds its arguments to its parser. Bad input (ValueError; a missing file or
+directory, an output path that cannot be written) prints one line `violinhand: error: ...`
+and exits 2; any other failure prints one line and exits 1; Ctrl-C exits 130. Files are
+only ever written atomically, so an interrupted run leaves none half-written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable, Sequence
+from typing import NoReturn
+
+from violinhand.score import DEFAULT_TOP_PITCH, Score, load_score
+
+EXIT_OK = 0
+EXIT_INTERNAL_ERROR = 1
+EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report it
+
+# What the user can fix: bad values and files, missing or unwritable paths.
+BAD_INPUT = (ValueError, FileNotFoundError, IsADirectoryError, NotADirectoryError, PermissionError)
+
+Configure = Callable[[argparse.ArgumentParser], None]
+Run = Callable[[argparse.Namespace], int]
+
+# name -> (one-line help, configure, run), in registration order.
+_COMMANDS: dict[str, tuple[str, Configure, Run]] = {}
+
+
+def command(name: str, help: str, configure: Configure) -> Callable[[Run], Run]:
+    """Register the decorated function as subcommand `name`; it returns the exit status."""
+
+    def register(run: Run) -> Run:
+        if name in _COMMANDS:
+            raise ValueError(f"subcommand {name!r} is registered twice")
+        _COMMANDS[name] = (help, configure, run)
+        return run
+
+    return register
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, with usage errors as the one line every other error gets."""
+
+    def error(self, message: str) -> NoReturn:
+        _print_error(f"{message} (see '{self.prog} --help')")
+        raise SystemExit(EXIT_BAD_INPUT)
+
+
+def add_score_arguments(parser: argparse.ArgumentParser) -> None:
+    """The arguments of `load_score`, for every subcommand that reads a score."""
+    parser.add_argument("score", help="MusicXML, MIDI or ABC file, or corpus:<name> (music21)")
+    parser.add_argument(
+        "--part", help="part name (e.g. 'Violin I') or index; default: the first violin part"
+    )
+    parser.add_argument(
+        "--tempo", type=float, help="quarter notes per minute, overriding the score's marks"
+    )
+    parser.add_argument(
+        "--top-pitch",
+        type=int,
+        default=DEFAULT_TOP_PITCH,
+        help=f"highest MIDI pitch accepted (default {DEFAULT_TOP_PITCH}, E7)",
+    )
+    parser.add_argument(
+        "--transpose-out-of-range",
+        action="store_true",
+        help="move notes out of the violin's range by octaves instead of stopping",
+    )
+
+
+def score_from_arguments(args: argparse.Namespace) -> Score:
+    """Load the score named by the arguments of `add_score_arguments`."""
+    part: str | int | None = args.part
+    if isinstance(part, str) and part.strip().lstrip("-").isdigit():
+        part = int(part)
+    return load_score(
+        args.score,
+        part=part,
+        tempo=args.tempo,
+        top_pitch=args.top_pitch,
+        transpose_out_of_range=args.transpose_out_of_range,
+    )
+
+
+def _configure_score(parser: argparse.ArgumentParser) -> None:
+    add_score_arguments(parser)
+    parser.add_argument("--notes", action="store_true", help="also print every note")
+
+
+@command("score", "read a score and print what violinhand makes of it", _configure_score)
+def _run_score(args: argparse.Namespace) -> int:
+    score = score_from_arguments(args)
+    print(score)
+    if args.notes:
+        print(score.table())
+    return EXIT_OK
+
+
+def _parser() -> _Parser:
+    parser = _Parser(
+        prog="violinhand",
+        description="A musical score in; a violinist's left hand and bow playing it out.",
+    )
+    subcommands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name, (help_text, configure, run) in _COMMANDS.items():
+        sub = subcommands.add_parser(name, help=help_text, description=help_text)
+        configure(sub)
+        sub.set_defaults(run=run)
+    return parser
+
+
+def _print_error(message: str) -> None:
+    print(f"violinhand: error: {' '.join(message.split())}", file=sys.stderr)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the console script; returns the exit status."""
+    try:
+        args = _parser().parse_args(argv)
+    except SystemExit as stop:  # --help, or a usage error already printed
+        return stop.code if isinstance(stop.code, int) else EXIT_BAD_INPUT
+    try:
+        return args.run(args)
+    except BAD_INPUT as error:
+        _print_error(str(error))
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("violinhand: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except Exception as error:  # anything else is a fault of ours: one line, not a traceback
+        text = " ".join(str(error).split())
+        print(f"violinhand: internal error: {type(error).__name__}: {text}", file=sys.stderr)
+        return EXIT_INTERNAL_ERROR
+
+
+if __name__ == "__main__":
+    sys.exit(main())
