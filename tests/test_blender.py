@@ -19,7 +19,7 @@ from pxr import Usd, UsdGeom, UsdShade
 
 sys.path.insert(0, str(Path(__file__).parent))
 from fk_performance import fk_performance  # noqa: E402
-from violinhand import render  # noqa: E402
+from violinhand import cli, render  # noqa: E402
 from violinhand.usd import write_usd  # noqa: E402
 
 FINGER_NAMES = ["index", "middle", "ring", "little"]
@@ -150,6 +150,17 @@ def test_a_clip_is_encoded(stage_path, tmp_path) -> None:
     )
     assert clip.stat().st_size > 0
     assert not list(tmp_path.glob(".*partial*"))
+
+
+def test_the_cli_renders_a_still_and_rejects_bad_input(stage_path, tmp_path, capsys) -> None:
+    still = tmp_path / "cli.png"
+    arguments = ["render", str(stage_path), "-o", str(still), "--frames", "10:10"]
+    assert cli.main([*arguments, "--samples", "2", "--resolution", "48x32", "--quiet"]) == 0
+    assert still.stat().st_size > 0
+    assert cli.main([*arguments, "--resolution", "big"]) == 2
+    assert cli.main(["render", str(tmp_path / "none.usda"), "-o", str(still)]) == 2
+    errors = capsys.readouterr().err.splitlines()
+    assert len(errors) == 2 and all(e.startswith("violinhand: error: ") for e in errors)
 
 
 def test_bad_render_arguments_are_value_errors(stage_path, tmp_path) -> None:

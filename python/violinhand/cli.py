@@ -101,6 +101,46 @@ def _run_score(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _resolution(text: str) -> tuple[int, int]:
+    width, separator, height = text.lower().partition("x")
+    if not (separator and width.isdigit() and height.isdigit()):
+        raise argparse.ArgumentTypeError(f"resolution must look like 640x360, got {text!r}")
+    return int(width), int(height)
+
+
+def _configure_render(parser: argparse.ArgumentParser) -> None:
+    from violinhand.render import CAMERAS
+
+    parser.add_argument("stage", help="a stage written by violinhand (.usda, .usdc, .usdz)")
+    parser.add_argument(
+        "-o", "--output", required=True, help="an .mp4 or .gif clip, or a .png still"
+    )
+    parser.add_argument("--frames", help="A:B or A:B:STEP in time codes (default: every frame)")
+    parser.add_argument("--camera", choices=sorted(CAMERAS), default="player")
+    parser.add_argument("--samples", type=int, default=16, help="Cycles samples per pixel")
+    parser.add_argument("--resolution", type=_resolution, default=(640, 360), help="WxH")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+@command(
+    "render", "render a stage with Blender (Cycles, CPU) to a clip or a still", _configure_render
+)
+def _run_render(args: argparse.Namespace) -> int:
+    from violinhand.render import render
+
+    written = render(
+        args.stage,
+        args.output,
+        frames=args.frames,
+        camera=args.camera,
+        samples=args.samples,
+        resolution=args.resolution,
+        progress=not args.quiet,
+    )
+    print(f"wrote {written}")
+    return EXIT_OK
+
+
 def _parser() -> _Parser:
     parser = _Parser(
         prog="violinhand",
