@@ -12,4 +12,5 @@ PYBIND11_MODULE(_core, m) {
   violinhand::bindings::BindIk(m);
   violinhand::bindings::BindMlp(m);
   violinhand::bindings::BindSkeleton(m);
+  violinhand::bindings::BindFingering(m);
 }

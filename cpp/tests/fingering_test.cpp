@@ -1,0 +1,374 @@
+#include "violinhand/fingering.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <random>
+#include <set>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace violinhand {
+namespace {
+
+FingeringModel AdultModel() { return FingeringModel::From(HandModel::Adult(), ViolinModel()); }
+
+// Random note sequences a violinist could meet: melodic steps and leaps over the whole
+// range, rests, tempo from fast to slow, loud and soft, now and then a double stop (two
+// notes a third to an octave apart) or a three-note chord.
+std::vector<FingeringNote> RandomNotes(std::mt19937& rng, int count) {
+  std::uniform_int_distribution<int> interval(-7, 7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double durations[] = {0.08, 0.15, 0.3, 0.6, 1.2};
+  std::vector<FingeringNote> notes;
+  int pitch = 62 + static_cast<int>(unit(rng) * 20);
+  double onset = 0.0;
+  int chord = 0;
+  while (static_cast<int>(notes.size()) < count) {
+    pitch = std::clamp(pitch + interval(rng), 55, 96);
+    const double duration = durations[static_cast<int>(unit(rng) * 5)];
+    const double velocity = unit(rng);
+    const double kind = unit(rng);
+    if (kind < 0.1 && pitch + 9 <= 96 && static_cast<int>(notes.size()) + 2 <= count) {
+      const int upper = pitch + 3 + static_cast<int>(unit(rng) * 7);
+      notes.push_back({upper, onset, duration, velocity, chord});
+      notes.push_back({pitch, onset, duration, velocity, chord});
+      ++chord;
+    } else if (kind < 0.13 && pitch <= 70 && static_cast<int>(notes.size()) + 3 <= count) {
+      for (int p : {pitch, pitch + 7, pitch + 12}) notes.push_back({p, onset, duration, velocity, chord});
+      ++chord;
+    } else {
+      notes.push_back({pitch, onset, duration, velocity});
+    }
+    onset += duration + (unit(rng) < 0.1 ? 0.3 : 0.0);
+  }
+  return notes;
+}
+
+int OpenPitch(int string) { return ViolinModel().open_pitch_midi[string]; }
+
+// Whether `finger` on `string` with the hand in `frame` sounds `pitch`: an open string its
+// own pitch; a stopped note a stop the finger reaches from its natural place in the frame
+// (HandSpan's rules, from the violin's stop formula).
+bool SoundsPitch(const FingeringModel& model, int pitch, int string, int finger, int frame) {
+  const int semitones = pitch - OpenPitch(string);
+  if (finger == kOpenString) return semitones == 0;
+  if (semitones < 1 || semitones > HighestSemitone(model.violin) || frame < 1) return false;
+  const double scale = (StopDistance(model.violin, frame + 1) - StopDistance(model.violin, frame)) /
+                       (StopDistance(model.violin, 3) - StopDistance(model.violin, 2));
+  const double offset = StopDistance(model.violin, semitones) - StopDistance(model.violin, frame) -
+                        scale * model.span.natural_m[finger - 1];
+  const double opening = finger == 1 ? -offset : offset;
+  return opening <= model.span.OpeningMax(finger) + 1e-12 &&
+         -opening <= model.span.ClosingMax(finger, scale) + 1e-12;
+}
+
+// Every path through the graph, by enumeration: total cost and the candidates.
+void EnumeratePaths(const FingeringGraph& graph,
+                    const std::function<void(const std::vector<int>&, double)>& visit) {
+  std::vector<int> path(graph.note_count());
+  std::function<void(int, double)> extend = [&](int k, double cost) {
+    if (k == graph.note_count()) {
+      visit(path, cost);
+      return;
+    }
+    for (int c = 0; c < graph.candidate_count(k); ++c) {
+      const double step = k == 0 ? 0.0 : graph.TransitionCost(k - 1, path[k - 1], c);
+      if (std::isinf(step)) continue;
+      path[k] = c;
+      extend(k + 1, cost + step + graph.candidate(k, c).unary);
+    }
+  };
+  extend(0, 0.0);
+}
+
+std::tuple<int, int, int> Label(const Candidate& c) { return {c.string, c.finger, c.position}; }
+
+TEST(Fingering, PositionNumbersFollowTheMajorScaleOfTheString) {
+  // Conventional positions: the first finger on the string's 2nd, 3rd, 4th ... degree
+  // (A string: B, C#, D, E, F#, G#, A); half position and lowered frames count as the
+  // position above (Bb: 1, C: 2, Eb: 4).
+  const std::map<int, int> expected = {{1, 1}, {2, 1}, {3, 2}, {4, 2},  {5, 3},  {6, 4},
+                                       {7, 4}, {8, 5}, {9, 5}, {11, 6}, {12, 7}, {14, 8},
+                                       {16, 9}, {17, 10}, {19, 11}, {21, 12}};
+  for (const auto& [frame, position] : expected) EXPECT_EQ(PositionNumber(frame), position) << frame;
+  EXPECT_THROW(PositionNumber(0), std::out_of_range);
+}
+
+TEST(Fingering, HandSpanScalesWithTheHand) {
+  const HandSpan adult = FingeringHandSpan(HandModel::Adult());
+  const HandSpan small = FingeringHandSpan(HandModel::Adult(0.8));
+  EXPECT_DOUBLE_EQ(adult.natural_m[0], 0.0);
+  for (int f = 0; f < kFingerCount; ++f) {
+    if (f > 0) EXPECT_GT(adult.natural_m[f], adult.natural_m[f - 1]);
+    EXPECT_GT(adult.max_forward_m[f], adult.comfortable_forward_m[f]);
+    EXPECT_NEAR(small.natural_m[f], 0.8 * adult.natural_m[f], 1e-12);
+    EXPECT_NEAR(small.comfortable_back_m[f], 0.8 * adult.comfortable_back_m[f], 1e-12);
+    EXPECT_NEAR(small.max_forward_m[f], 0.8 * adult.max_forward_m[f], 1e-12);
+  }
+  // The pads' natural places span about the knuckles' width (index to little knuckle
+  // 50 mm apart in the adult model) plus the fingers' fan: a first-position fourth.
+  EXPECT_GT(adult.natural_m[3], 0.050);
+  EXPECT_LT(adult.natural_m[3], StopDistance(ViolinModel(), 7) - StopDistance(ViolinModel(), 1));
+  EXPECT_NEAR(adult.pad_width_m, 2.0 * HandModel::Adult().digits[kIndex].pad_radius_m, 1e-12);
+}
+
+TEST(Fingering, EveryCandidateSoundsItsPitchWithinTheHandsReach) {
+  const FingeringModel model = AdultModel();
+  std::mt19937 rng(1);
+  const std::vector<FingeringNote> notes = RandomNotes(rng, 300);
+  const FingeringGraph graph(model, notes);
+  for (int k = 0; k < graph.note_count(); ++k) {
+    const FingeringNote& note = notes[graph.order()[k]];
+    ASSERT_GT(graph.candidate_count(k), 0);
+    for (int c = 0; c < graph.candidate_count(k); ++c) {
+      const Candidate& cand = graph.candidate(k, c);
+      EXPECT_EQ(OpenPitch(cand.string) + cand.semitones, note.pitch_midi);
+      EXPECT_EQ(cand.finger == kOpenString, cand.semitones == 0);
+      EXPECT_EQ(cand.position, PositionNumber(cand.frame));
+      EXPECT_DOUBLE_EQ(cand.frame_x_m, StopDistance(model.violin, cand.frame));
+      EXPECT_GE(cand.unary, 0.0);
+      if (cand.finger == kOpenString) continue;
+      // The pad lies within the finger's reach of its natural place in the frame.
+      const double scale = (StopDistance(model.violin, cand.frame + 1) -
+                            StopDistance(model.violin, cand.frame)) /
+                           (StopDistance(model.violin, 3) - StopDistance(model.violin, 2));
+      const double offset = StopDistance(model.violin, cand.semitones) - cand.frame_x_m -
+                            scale * model.span.natural_m[cand.finger - 1];
+      const double opening = cand.finger == 1 ? -offset : offset;
+      EXPECT_LE(opening, model.span.OpeningMax(cand.finger) + 1e-12);
+      EXPECT_LE(-opening, model.span.ClosingMax(cand.finger, scale) + 1e-12);
+    }
+  }
+}
+
+TEST(Fingering, StepCostsAgreeWithTransitionCosts) {
+  std::mt19937 rng(2);
+  const FingeringGraph graph(AdultModel(), RandomNotes(rng, 200));
+  std::vector<double> step;
+  for (int k = 0; k + 1 < graph.note_count(); ++k) {
+    step.resize(graph.candidate_count(k + 1));
+    for (int a = 0; a < graph.candidate_count(k); ++a) {
+      graph.StepCosts(k, a, step.data());
+      for (int b = 0; b < graph.candidate_count(k + 1); ++b) {
+        const double expected = graph.TransitionCost(k, a, b) + graph.candidate(k + 1, b).unary;
+        if (std::isinf(expected)) {
+          EXPECT_TRUE(std::isinf(step[b]));
+        } else {
+          EXPECT_NEAR(step[b], expected, 1e-12);
+        }
+      }
+    }
+  }
+}
+
+TEST(Fingering, BestFirstSearchFindsTheDynamicProgrammesOptimum) {
+  const FingeringModel model = AdultModel();
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> length(1, 80);
+  for (int trial = 0; trial < 150; ++trial) {
+    std::vector<FingeringNote> notes = RandomNotes(rng, length(rng));
+    // Now and then a printed string or finger.
+    for (FingeringNote& note : notes) {
+      if (rng() % 13 == 0) note.finger = static_cast<int>(rng() % 5);
+      if (rng() % 17 == 0) note.string = static_cast<int>(rng() % 4);
+    }
+    const FingeringGraph graph(model, notes);
+    FingeringSummary search, dp;
+    const Fingering a = SolveBestFirst(graph, &search);
+    const Fingering b = SolveDynamicProgramming(graph, &dp);
+    ASSERT_EQ(search.status, dp.status) << "trial " << trial;
+    if (dp.status != FingeringStatus::kOptimal) continue;
+    EXPECT_NEAR(a.total_cost, b.total_cost, 1e-9 * (1.0 + b.total_cost)) << "trial " << trial;
+    EXPECT_LE(search.lower_bound, a.total_cost + 1e-9);
+    EXPECT_LE(search.nodes_expanded, search.candidates);
+    for (size_t i = 0; i < notes.size(); ++i) {
+      if (notes[i].string >= 0) EXPECT_EQ(a.string[i], notes[i].string);
+      if (notes[i].finger >= 0) EXPECT_EQ(a.finger[i], notes[i].finger);
+      EXPECT_TRUE(SoundsPitch(model, notes[i].pitch_midi, a.string[i], a.finger[i], a.frame[i]));
+      EXPECT_EQ(a.position[i], PositionNumber(a.frame[i]));
+    }
+  }
+}
+
+TEST(Fingering, ShortSequencesAgreeWithEnumeration) {
+  const FingeringModel model = AdultModel();
+  std::mt19937 rng(4);
+  for (int trial = 0; trial < 12; ++trial) {
+    const FingeringGraph graph(model, RandomNotes(rng, 3));
+    double best = kInfiniteEffort;
+    // Per serial note and label: the cheapest complete path through it.
+    std::vector<std::map<std::tuple<int, int, int>, double>> through(graph.note_count());
+    // Per label sequence: its cheapest path.
+    std::map<std::vector<std::tuple<int, int, int>>, double> by_labels;
+    EnumeratePaths(graph, [&](const std::vector<int>& path, double cost) {
+      best = std::min(best, cost);
+      std::vector<std::tuple<int, int, int>> labels;
+      for (int k = 0; k < graph.note_count(); ++k) {
+        const auto label = Label(graph.candidate(k, path[k]));
+        labels.push_back(label);
+        auto [it, fresh] = through[k].try_emplace(label, cost);
+        if (!fresh) it->second = std::min(it->second, cost);
+      }
+      auto [it, fresh] = by_labels.try_emplace(labels, cost);
+      if (!fresh) it->second = std::min(it->second, cost);
+    });
+    FingeringSummary summary;
+    const Fingering search = SolveBestFirst(graph, &summary);
+    if (std::isinf(best)) {
+      EXPECT_EQ(summary.status, FingeringStatus::kInfeasible);
+      continue;
+    }
+    EXPECT_NEAR(search.total_cost, best, 1e-9);
+    // Min-marginals: every placement of every note with its best total.
+    const auto alternatives = PlacementAlternatives(graph);
+    for (int k = 0; k < graph.note_count(); ++k) {
+      const auto& list = alternatives[graph.order()[k]];
+      ASSERT_EQ(list.size(), through[k].size());
+      for (size_t j = 0; j < list.size(); ++j) {
+        const auto label = std::make_tuple(list[j].placement.string, list[j].placement.finger,
+                                           list[j].placement.position);
+        EXPECT_NEAR(list[j].total_cost, through[k].at(label), 1e-9);
+        if (j > 0) EXPECT_GE(list[j].total_cost, list[j - 1].total_cost);
+      }
+      EXPECT_NEAR(list.front().total_cost, best, 1e-9);
+    }
+    // The k best distinct fingerings are the cheapest label sequences.
+    std::vector<double> expected;
+    for (const auto& [labels, cost] : by_labels) expected.push_back(cost);
+    std::sort(expected.begin(), expected.end());
+    const int k = std::min<int>(6, static_cast<int>(expected.size()));
+    const std::vector<Fingering> kbest = KBestFingerings(graph, 6);
+    ASSERT_EQ(static_cast<int>(kbest.size()), k);
+    for (int j = 0; j < k; ++j) EXPECT_NEAR(kbest[j].total_cost, expected[j], 1e-9) << j;
+  }
+}
+
+TEST(Fingering, KBestFingeringsAreDistinctAndCheapestFirst) {
+  std::mt19937 rng(5);
+  const FingeringGraph graph(AdultModel(), RandomNotes(rng, 60));
+  const std::vector<Fingering> best = KBestFingerings(graph, 8);
+  ASSERT_EQ(best.size(), 8u);
+  EXPECT_NEAR(best[0].total_cost, SolveDynamicProgramming(graph).total_cost, 1e-9);
+  std::set<std::vector<int>> seen;
+  for (size_t j = 0; j < best.size(); ++j) {
+    if (j > 0) EXPECT_GE(best[j].total_cost, best[j - 1].total_cost - 1e-12);
+    std::vector<int> labels;
+    for (size_t i = 0; i < best[j].string.size(); ++i) {
+      labels.insert(labels.end(), {best[j].string[i], best[j].finger[i], best[j].position[i]});
+    }
+    EXPECT_TRUE(seen.insert(labels).second) << "fingering " << j << " repeats an earlier one";
+  }
+}
+
+TEST(Fingering, ForbiddingAPlacementFindsTheBestOtherOne) {
+  const FingeringModel model = AdultModel();
+  std::mt19937 rng(6);
+  const std::vector<FingeringNote> notes = RandomNotes(rng, 40);
+  const FingeringGraph graph(model, notes);
+  const Fingering best = SolveBestFirst(graph);
+  const auto alternatives = PlacementAlternatives(graph);
+  for (int i : {0, 7, 19, 39}) {
+    const Placement chosen{best.string[i], best.finger[i], best.position[i]};
+    const FingeringGraph again(model, notes, {{i, chosen}});
+    const Fingering other = SolveBestFirst(again);
+    EXPECT_FALSE(other.string[i] == chosen.string && other.finger[i] == chosen.finger &&
+                 other.position[i] == chosen.position);
+    // The new optimum is the note's second alternative (exact min-marginals).
+    ASSERT_GE(alternatives[i].size(), 2u);
+    EXPECT_NEAR(other.total_cost, alternatives[i][1].total_cost, 1e-9);
+  }
+  // Forbidding every finger on every string leaves nothing: a status, not an exception.
+  const FingeringGraph none(model, notes, {{5, Placement{}}});
+  FingeringSummary summary;
+  EXPECT_TRUE(SolveBestFirst(none, &summary).string.empty());
+  EXPECT_EQ(summary.status, FingeringStatus::kInfeasible);
+  EXPECT_FALSE(none.feasible());
+  EXPECT_TRUE(KBestFingerings(none, 3).empty());
+}
+
+TEST(Fingering, PrintedStringsAndFingersAreKept) {
+  const FingeringModel model = AdultModel();
+  // A4 printed on the G string (sul G), then E5 with the fourth finger.
+  std::vector<FingeringNote> notes = {{69, 0.0, 0.5}, {71, 0.5, 0.5}, {76, 1.0, 0.5}};
+  notes[0].string = kStringG;
+  notes[2].finger = 4;
+  const Fingering f = SolveBestFirst(FingeringGraph(model, notes));
+  EXPECT_EQ(f.string[0], kStringG);
+  EXPECT_EQ(f.finger[2], 4);
+  EXPECT_NE(f.string[2], kStringE);  // E5 with a finger: not the open E string
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_TRUE(SoundsPitch(model, notes[i].pitch_midi, f.string[i], f.finger[i], f.frame[i]));
+  }
+}
+
+TEST(Fingering, ChordsUseRisingNeighbouringStringsAndOneFrame) {
+  const FingeringModel model = AdultModel();
+  // G major chord G3 D4 B4 G5 (four strings), then a double-stop fifth D5-A5 (one finger
+  // across two strings), then a sixth given highest note first.
+  const std::vector<FingeringNote> notes = {
+      {55, 0.0, 1.0, 0.8, 0}, {62, 0.0, 1.0, 0.8, 0}, {71, 0.0, 1.0, 0.8, 0}, {79, 0.0, 1.0, 0.8, 0},
+      {74, 1.0, 1.0, 0.5, 1}, {81, 1.0, 1.0, 0.5, 1}, {72, 2.0, 1.0, 0.5, 2}, {64, 2.0, 1.0, 0.5, 2}};
+  const FingeringGraph graph(model, notes);
+  EXPECT_EQ(graph.order(), (std::vector<int>{0, 1, 2, 3, 4, 5, 7, 6}));
+  const Fingering f = SolveBestFirst(graph);
+  ASSERT_EQ(f.string.size(), notes.size());
+  for (int s = 0; s < 4; ++s) EXPECT_EQ(f.string[s], s);
+  for (const auto& [low, high] : {std::pair{4, 5}, std::pair{7, 6}}) {
+    EXPECT_EQ(f.string[high], f.string[low] + 1);
+    if (f.finger[low] > 0 && f.finger[high] > 0) EXPECT_EQ(f.frame[low], f.frame[high]);
+  }
+  // The fifth D5-A5 stops both strings at the same place: one finger may hold both.
+  EXPECT_TRUE(f.finger[4] != f.finger[5] || notes[5].pitch_midi - notes[4].pitch_midi == 7);
+  for (size_t i = 0; i < notes.size(); ++i) {
+    EXPECT_TRUE(SoundsPitch(model, notes[i].pitch_midi, f.string[i], f.finger[i], f.frame[i]));
+  }
+  // Two notes that need the same string cannot sound together.
+  const std::vector<FingeringNote> clash = {{55, 0.0, 1.0, 0.5, 0}, {57, 0.0, 1.0, 0.5, 0}};
+  FingeringSummary summary;
+  SolveBestFirst(FingeringGraph(model, clash), &summary);
+  EXPECT_EQ(summary.status, FingeringStatus::kInfeasible);
+}
+
+TEST(Fingering, ASmallerHandFingersAPassageDifferently) {
+  // A first-position passage on the A string spanning a fourth between first and fourth
+  // finger (B C# D E and back) at a moderate tempo.
+  std::vector<FingeringNote> notes;
+  const int pitches[] = {71, 73, 74, 76, 74, 73, 71, 73, 74, 76};
+  for (int i = 0; i < 10; ++i) notes.push_back({pitches[i], 0.4 * i, 0.4});
+  const Fingering adult = SolveBestFirst(FingeringGraph(AdultModel(), notes));
+  const Fingering small = SolveBestFirst(
+      FingeringGraph(FingeringModel::From(HandModel::Adult(0.8), ViolinModel()), notes));
+  EXPECT_NE(adult.finger, small.finger);
+}
+
+TEST(Fingering, BadInputIsRejectedWithTheNoteNamed) {
+  const FingeringModel model = AdultModel();
+  EXPECT_THROW(FingeringGraph(model, {{54, 0.0, 0.5}}), std::invalid_argument);  // below G3
+  EXPECT_THROW(FingeringGraph(model, {{60, 1.0, 0.5}, {62, 0.5, 0.5}}), std::invalid_argument);
+  EXPECT_THROW(FingeringGraph(model, {{60, 0.0, 0.0}}), std::invalid_argument);
+  EXPECT_THROW(FingeringGraph(model, {{60, 0.0, NAN}}), std::invalid_argument);
+  EXPECT_THROW(FingeringGraph(model, {{60, 0.0, 0.5, 1.5}}), std::invalid_argument);
+  EXPECT_THROW(FingeringGraph(model, {{60, 0.0, 0.5, 0.5, -1, 4}}), std::invalid_argument);
+  std::vector<FingeringNote> five;
+  for (int p : {55, 62, 69, 76, 79}) five.push_back({p, 0.0, 0.5, 0.5, 0});
+  EXPECT_THROW(FingeringGraph(model, five), std::invalid_argument);
+  EXPECT_THROW(FingeringGraph(model, {{60, 0.0, 0.5}}, {{3, Placement{}}}), std::out_of_range);
+  try {
+    FingeringGraph(model, {{60, 0.0, 0.5}, {30, 0.5, 0.5}});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("note 1 (pitch 30)"), std::string::npos) << e.what();
+  }
+  FingeringOptions options;
+  options.shift_weight = -1.0;
+  EXPECT_THROW(FingeringModel::From(HandModel::Adult(), ViolinModel(), options),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace violinhand
