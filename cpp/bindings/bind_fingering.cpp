@@ -1,6 +1,7 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <optional>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -54,9 +55,10 @@ DoubleArray ToDoubleArray(const std::array<double, N>& v) {
 FingeringGraph MakeGraph(const DoubleArray& pitch, const DoubleArray& onset_s,
                          const DoubleArray& duration_s, const DoubleArray& velocity,
                          const DoubleArray& chord, const DoubleArray& string,
-                         const DoubleArray& finger, double hand_size,
-                         const FingeringOptions& options, const HandSpanOptions& span_options,
-                         const ViolinModel& violin,
+                         const DoubleArray& finger, const std::optional<HandModel>& hand,
+                         const std::optional<FingeringOptions>& options,
+                         const std::optional<HandSpanOptions>& span_options,
+                         const std::optional<ViolinModel>& violin,
                          const std::vector<std::tuple<int, int, int, int>>& forbidden) {
   RequireShape(pitch, "pitch", {-1}, "(N,)");
   const py::ssize_t n = pitch.size();
@@ -73,8 +75,9 @@ FingeringGraph MakeGraph(const DoubleArray& pitch, const DoubleArray& onset_s,
   }
   std::vector<ForbiddenPlacement> forbid;
   for (const auto& [note, s, f, position] : forbidden) forbid.push_back({note, {s, f, position}});
-  const FingeringModel model =
-      FingeringModel::From(HandModel::Adult(hand_size), violin, options, span_options);
+  const FingeringModel model = FingeringModel::From(
+      hand.value_or(HandModel::Adult()), violin.value_or(ViolinModel()),
+      options.value_or(FingeringOptions()), span_options.value_or(HandSpanOptions()));
   return FingeringGraph(model, notes, forbid);
 }
 
@@ -133,37 +136,44 @@ void BindFingering(py::module_& m) {
   py::class_<HandSpan>(m, "HandSpan",
                        "Reach of each finger (index 0 = finger 1) along the string in one hand "
                        "frame, metres from the index's natural place toward the bridge.")
-      .def_property_readonly("natural_m", [](const HandSpan& s) { return ToDoubleArray(s.natural_m); })
+      .def_property_readonly("natural_m",
+                             [](const HandSpan& s) { return ToDoubleArray(s.natural_m); })
       .def_property_readonly("comfortable_back_m",
                              [](const HandSpan& s) { return ToDoubleArray(s.comfortable_back_m); })
-      .def_property_readonly("comfortable_forward_m",
-                             [](const HandSpan& s) { return ToDoubleArray(s.comfortable_forward_m); })
-      .def_property_readonly("max_back_m", [](const HandSpan& s) { return ToDoubleArray(s.max_back_m); })
+      .def_property_readonly(
+          "comfortable_forward_m",
+          [](const HandSpan& s) { return ToDoubleArray(s.comfortable_forward_m); })
+      .def_property_readonly("max_back_m",
+                             [](const HandSpan& s) { return ToDoubleArray(s.max_back_m); })
       .def_property_readonly("max_forward_m",
                              [](const HandSpan& s) { return ToDoubleArray(s.max_forward_m); })
       .def_readonly("pad_width_m", &HandSpan::pad_width_m);
 
   m.def(
       "fingering_hand_span",
-      [](double hand_size, const HandSpanOptions& options) {
-        return FingeringHandSpan(HandModel::Adult(hand_size), options);
+      [](const HandModel& hand, const std::optional<HandSpanOptions>& options) {
+        return FingeringHandSpan(hand, options.value_or(HandSpanOptions()));
       },
-      py::arg("hand_size") = 1.0, py::arg("options") = HandSpanOptions(),
-      "The span of the adult hand scaled by hand_size.");
+      py::arg("hand"), py::arg("options") = py::none(),
+      "How far each finger of `hand` reaches along a string in one hand frame.");
   m.def("position_number", &PositionNumber, py::arg("frame_semitones"),
         "Conventional position number of a hand frame (semitones of the index's stop).");
 
   py::class_<Fingering>(m, "FingeringSolution", "One fingering, score order.")
-      .def_property_readonly("string", [](const Fingering& f) { return ToIntArray(f.string); },
-                             "(N,) int: 0 G .. 3 E")
-      .def_property_readonly("finger", [](const Fingering& f) { return ToIntArray(f.finger); },
-                             "(N,) int: 0 open .. 4 little")
-      .def_property_readonly("position", [](const Fingering& f) { return ToIntArray(f.position); },
-                             "(N,) int: conventional position number")
-      .def_property_readonly("frame", [](const Fingering& f) { return ToIntArray(f.frame); },
-                             "(N,) int: semitones of the index's natural stop (hand frame)")
-      .def_property_readonly("cost", [](const Fingering& f) { return ToDoubleArray(f.cost); },
-                             "(N,) float: each note's effort and that of the step into it")
+      .def_property_readonly(
+          "string", [](const Fingering& f) { return ToIntArray(f.string); }, "(N,) int: 0 G .. 3 E")
+      .def_property_readonly(
+          "finger", [](const Fingering& f) { return ToIntArray(f.finger); },
+          "(N,) int: 0 open .. 4 little")
+      .def_property_readonly(
+          "position", [](const Fingering& f) { return ToIntArray(f.position); },
+          "(N,) int: conventional position number")
+      .def_property_readonly(
+          "frame", [](const Fingering& f) { return ToIntArray(f.frame); },
+          "(N,) int: semitones of the index's natural stop (hand frame)")
+      .def_property_readonly(
+          "cost", [](const Fingering& f) { return ToDoubleArray(f.cost); },
+          "(N,) float: each note's effort and that of the step into it")
       .def_readonly("total_cost", &Fingering::total_cost);
 
   py::class_<FingeringGraph>(
@@ -174,12 +184,13 @@ void BindFingering(py::module_& m) {
       "position) tuples, -1 = any.")
       .def(py::init(&MakeGraph), py::arg("pitch"), py::arg("onset_s"), py::arg("duration_s"),
            py::arg("velocity"), py::arg("chord"), py::arg("string"), py::arg("finger"),
-           py::arg("hand_size") = 1.0, py::arg("options") = FingeringOptions(),
-           py::arg("span_options") = HandSpanOptions(), py::arg("violin") = ViolinModel(),
+           py::arg("hand") = py::none(), py::arg("options") = py::none(),
+           py::arg("span_options") = py::none(), py::arg("violin") = py::none(),
            py::arg("forbidden") = std::vector<std::tuple<int, int, int, int>>())
       .def_property_readonly("note_count", &FingeringGraph::note_count)
-      .def_property_readonly("order", [](const FingeringGraph& g) { return ToIntArray(g.order()); },
-                             "(N,) int: score index of each note in serial order")
+      .def_property_readonly(
+          "order", [](const FingeringGraph& g) { return ToIntArray(g.order()); },
+          "(N,) int: score index of each note in serial order")
       .def_property_readonly("feasible", &FingeringGraph::feasible)
       .def_property_readonly("span", [](const FingeringGraph& g) { return g.model().span; })
       .def(
@@ -214,7 +225,8 @@ void BindFingering(py::module_& m) {
             DoubleArray out({g.candidate_count(k), g.candidate_count(k + 1)});
             auto o = out.mutable_unchecked<2>();
             for (int a = 0; a < g.candidate_count(k); ++a) {
-              for (int b = 0; b < g.candidate_count(k + 1); ++b) o(a, b) = g.TransitionCost(k, a, b);
+              for (int b = 0; b < g.candidate_count(k + 1); ++b)
+                o(a, b) = g.TransitionCost(k, a, b);
             }
             return out;
           },
@@ -234,7 +246,8 @@ void BindFingering(py::module_& m) {
                 f = SolveDynamicProgramming(g, &summary);
               } else {
                 throw std::invalid_argument("method must be 'best_first' or " +
-                                            std::string("'dynamic_programming', got '") + method + "'");
+                                            std::string("'dynamic_programming', got '") + method +
+                                            "'");
               }
             }
             return py::make_tuple(f, SummaryDict(summary));

@@ -2,10 +2,9 @@
 // the graph the solvers in fingering_search.cpp run over.
 #include <algorithm>
 #include <cmath>
+#include <glm/gtc/quaternion.hpp>
 #include <stdexcept>
 #include <string>
-
-#include <glm/gtc/quaternion.hpp>
 
 #include "violinhand/fingering.hpp"
 
@@ -68,7 +67,8 @@ void HandSpan::Validate() const {
   }
   for (int f = 0; f < kFingerCount; ++f) {
     const std::string finger = "[" + std::to_string(f) + "]";
-    if (!std::isfinite(natural_m[f]) || (f > 0 && !(natural_m[f] - natural_m[f - 1] > pad_width_m))) {
+    if (!std::isfinite(natural_m[f]) ||
+        (f > 0 && !(natural_m[f] - natural_m[f - 1] > pad_width_m))) {
       throw std::invalid_argument("HandSpan.natural_m" + finger +
                                   " must be finite and lie more than a pad width beyond the "
                                   "previous finger's");
@@ -92,13 +92,15 @@ double HandSpan::OpeningMax(int finger) const {
 }
 
 double HandSpan::ClosingComfortable(int finger, double posture_scale) const {
-  return posture_scale * (finger == 1 ? natural_m[1] - pad_width_m
-                                      : natural_m[finger - 1] - natural_m[finger - 2] - pad_width_m);
+  return posture_scale * (finger == 1
+                              ? natural_m[1] - pad_width_m
+                              : natural_m[finger - 1] - natural_m[finger - 2] - pad_width_m);
 }
 
 double HandSpan::ClosingMax(int finger, double posture_scale) const {
-  const double touching = posture_scale * (finger == 1 ? natural_m[1] - pad_width_m
-                                                       : natural_m[finger - 1] - (finger - 1) * pad_width_m);
+  const double touching =
+      posture_scale * (finger == 1 ? natural_m[1] - pad_width_m
+                                   : natural_m[finger - 1] - (finger - 1) * pad_width_m);
   const double reach_ratio = OpeningMax(finger) / OpeningComfortable(finger);
   return std::min(touching, reach_ratio * ClosingComfortable(finger, posture_scale));
 }
@@ -113,8 +115,8 @@ HandSpan FingeringHandSpan(const HandModel& hand, const HandSpanOptions& options
   const double index_natural = PadAlongString(hand.digits[kIndex], options, 0.0);
   for (int f = 0; f < kFingerCount; ++f) {
     const DigitModel& digit = hand.digits[f];
-    if (!WithinLimits(digit, {options.playing_mcp_flexion_rad, 0.0,
-                              options.playing_pip_flexion_rad})) {
+    if (!WithinLimits(digit,
+                      {options.playing_mcp_flexion_rad, 0.0, options.playing_pip_flexion_rad})) {
       throw std::invalid_argument("HandSpanOptions: the playing shape is outside the " +
                                   digit.name + " finger's joint ranges");
     }
@@ -192,8 +194,7 @@ void FingeringModel::Validate() const {
 
 int PositionNumber(int frame_semitones) {
   if (frame_semitones < 1) {
-    throw std::out_of_range("frame must be >= 1 semitone, got " +
-                            std::to_string(frame_semitones));
+    throw std::out_of_range("frame must be >= 1 semitone, got " + std::to_string(frame_semitones));
   }
   int degree = kFirstPositionFrame;
   int position = 1;
@@ -225,16 +226,15 @@ FingeringGraph::FingeringGraph(const FingeringModel& model, const std::vector<Fi
     const int lowest = model_.violin.open_pitch_midi[kStringG];
     const int highest = model_.violin.open_pitch_midi[kStringE] + highest_semitone_;
     if (note.pitch_midi < lowest || note.pitch_midi > highest) {
-      throw std::invalid_argument(NoteText(index, note) + " cannot be played on this violin: " +
-                                  "pitches must lie in " + std::to_string(lowest) + ".." +
-                                  std::to_string(highest));
+      throw std::invalid_argument(NoteText(index, note) +
+                                  " cannot be played on this violin: " + "pitches must lie in " +
+                                  std::to_string(lowest) + ".." + std::to_string(highest));
     }
     if (!std::isfinite(note.onset_s) || !(note.duration_s > 0.0) ||
         !std::isfinite(note.duration_s)) {
-      throw std::invalid_argument(NoteText(index, note) +
-                                  ": onset must be finite and duration finite and > 0, got " +
-                                  std::to_string(note.onset_s) + " s, " +
-                                  std::to_string(note.duration_s) + " s");
+      throw std::invalid_argument(
+          NoteText(index, note) + ": onset must be finite and duration finite and > 0, got " +
+          std::to_string(note.onset_s) + " s, " + std::to_string(note.duration_s) + " s");
     }
     if (i > 0 && note.onset_s < notes[i - 1].onset_s) {
       throw std::invalid_argument(NoteText(index, note) + ": onsets must not decrease, got " +
@@ -416,8 +416,8 @@ void FingeringGraph::BuildCandidates(const std::vector<FingeringNote>& notes,
       c.semitones = semitones;
       if (semitones == 0) {
         const double sustain = std::min(1.0, note.duration_s / o.open_sustain_s);
-        const double loud = std::max(0.0, (note.velocity - o.open_loud_velocity) /
-                                              (1.0 - o.open_loud_velocity));
+        const double loud =
+            std::max(0.0, (note.velocity - o.open_loud_velocity) / (1.0 - o.open_loud_velocity));
         c.finger = kOpenString;
         c.unary = o.open_sustain_weight * sustain + o.open_loud_weight * loud;
         for (int frame = 1; frame <= highest_semitone_; ++frame) {
@@ -466,8 +466,7 @@ bool FingeringGraph::feasible() const {
   return true;
 }
 
-double FingeringGraph::ShiftCost(const Edge& edge, bool from_open, int frame_a,
-                                 int frame_b) const {
+double FingeringGraph::ShiftCost(const Edge& edge, bool from_open, int frame_a, int frame_b) const {
   const double d = std::abs(frame_x_m_[frame_b] - frame_x_m_[frame_a]);
   const FingeringOptions& o = model_.options;
   return edge.discount[from_open] * (o.shift_weight + o.shift_weight_per_cm * 100.0 * d) +
@@ -480,14 +479,10 @@ double FingeringGraph::PairStretch(const Candidate& a, const Candidate& b) const
   const HandSpan& span = model_.span;
   const int p = low.finger - 1, q = high.finger - 1;
   const double natural = posture_scale_[low.frame] * (span.natural_m[q] - span.natural_m[p]);
-  const double opening =
-      (frame_x_m_[high.semitones] - frame_x_m_[low.semitones]) - natural;
-  return Stretch(model_.options, opening, span.comfortable_back_m[p] + span.comfortable_forward_m[q],
+  const double opening = (frame_x_m_[high.semitones] - frame_x_m_[low.semitones]) - natural;
+  return Stretch(model_.options, opening,
+                 span.comfortable_back_m[p] + span.comfortable_forward_m[q],
                  natural - posture_scale_[low.frame] * (q - p) * span.pad_width_m);
-}
-
-double FingeringGraph::CrossingCost(int k, int string_a, int string_b) const {
-  return CrossingCost(edges_[k], string_a, string_b);
 }
 
 double FingeringGraph::CrossingCost(const Edge& edge, int string_a, int string_b) const {
@@ -503,7 +498,7 @@ double FingeringGraph::ShiftLowerBound(int k, int frame_a, int frame_b) const {
 }
 
 inline double FingeringGraph::Transition(const Edge& edge, const Candidate& a,
-                                        const Candidate& b) const {
+                                         const Candidate& b) const {
   const FingeringOptions& o = model_.options;
   // An open string carries the frame the hand has.
   if (b.finger == kOpenString && b.frame != a.frame) return kInfiniteEffort;
@@ -522,9 +517,8 @@ inline double FingeringGraph::Transition(const Edge& edge, const Candidate& a,
     if (same_finger && !edge.same_pitch) {
       cost += fifth ? o.same_finger_fifth_weight : o.same_finger_weight;
     }
-    if (edge.broken_pair &&
-        (b.string != a.string + 1 ||
-         (both_stopped && (a.frame != b.frame || (same_finger && !fifth))))) {
+    if (edge.broken_pair && (b.string != a.string + 1 ||
+                             (both_stopped && (a.frame != b.frame || (same_finger && !fifth))))) {
       cost += o.broken_double_stop_weight;
     }
     if (edge.broken_run && b.string != a.string - 1) cost += o.broken_string_pair_change_weight;

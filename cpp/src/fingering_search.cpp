@@ -18,11 +18,14 @@ namespace {
 // Flat index of every candidate: node(k, c) = offset[k] + c.
 std::vector<int> Offsets(const FingeringGraph& graph) {
   std::vector<int> offsets(graph.note_count() + 1, 0);
-  for (int k = 0; k < graph.note_count(); ++k) offsets[k + 1] = offsets[k] + graph.candidate_count(k);
+  for (int k = 0; k < graph.note_count(); ++k)
+    offsets[k + 1] = offsets[k] + graph.candidate_count(k);
   return offsets;
 }
 
-int LabelOf(const Candidate& c) { return (c.string * (kLastFinger + 1) + c.finger) * 1024 + c.position; }
+int LabelOf(const Candidate& c) {
+  return (c.string * (kLastFinger + 1) + c.finger) * 1024 + c.position;
+}
 
 // Forward costs: alpha(k, c) = cheapest prefix ending in candidate c of note k, its own unary
 // included; back(k, c) = the candidate of note k - 1 it came from.
@@ -154,7 +157,8 @@ class FrameHeuristic {
           stopped.push_back(kInfiniteEffort);
           open.push_back(kInfiniteEffort);
         }
-        double& best = cand.finger == kOpenString ? open[slot[cand.frame]] : stopped[slot[cand.frame]];
+        double& best =
+            cand.finger == kOpenString ? open[slot[cand.frame]] : stopped[slot[cand.frame]];
         best = std::min(best, cand.unary);
       }
       rest.assign(frames.size(), kInfiniteEffort);
@@ -331,9 +335,9 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
   }
   const std::vector<int> path = PathFromForward(graph, offsets, parent, goal - offsets[n - 1]);
   Fingering result = FingeringOfPath(graph, path);
-  s.peak_memory_bytes = static_cast<int64_t>(
-      offsets.size() * sizeof(int) + g.size() * (sizeof(double) * 2 + sizeof(int) * 2 + 1) +
-      s.peak_queue * sizeof(MonotoneQueue::Entry));
+  s.peak_memory_bytes = static_cast<int64_t>(offsets.size() * sizeof(int) +
+                                             g.size() * (sizeof(double) * 2 + sizeof(int) * 2 + 1) +
+                                             s.peak_queue * sizeof(MonotoneQueue::Entry));
   s.status = FingeringStatus::kOptimal;
   s.total_cost = result.total_cost;
   if (summary) *summary = s;

@@ -1,5 +1,7 @@
 #include "violinhand/fingering.hpp"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -9,8 +11,6 @@
 #include <string>
 #include <tuple>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 namespace violinhand {
 namespace {
@@ -39,7 +39,8 @@ std::vector<FingeringNote> RandomNotes(std::mt19937& rng, int count) {
       notes.push_back({pitch, onset, duration, velocity, chord});
       ++chord;
     } else if (kind < 0.13 && pitch <= 70 && static_cast<int>(notes.size()) + 3 <= count) {
-      for (int p : {pitch, pitch + 7, pitch + 12}) notes.push_back({p, onset, duration, velocity, chord});
+      for (int p : {pitch, pitch + 7, pitch + 12})
+        notes.push_back({p, onset, duration, velocity, chord});
       ++chord;
     } else {
       notes.push_back({pitch, onset, duration, velocity});
@@ -92,10 +93,11 @@ TEST(Fingering, PositionNumbersFollowTheMajorScaleOfTheString) {
   // Conventional positions: the first finger on the string's 2nd, 3rd, 4th ... degree
   // (A string: B, C#, D, E, F#, G#, A); half position and lowered frames count as the
   // position above (Bb: 1, C: 2, Eb: 4).
-  const std::map<int, int> expected = {{1, 1}, {2, 1}, {3, 2}, {4, 2},  {5, 3},  {6, 4},
-                                       {7, 4}, {8, 5}, {9, 5}, {11, 6}, {12, 7}, {14, 8},
+  const std::map<int, int> expected = {{1, 1},  {2, 1},   {3, 2},   {4, 2},  {5, 3},  {6, 4},
+                                       {7, 4},  {8, 5},   {9, 5},   {11, 6}, {12, 7}, {14, 8},
                                        {16, 9}, {17, 10}, {19, 11}, {21, 12}};
-  for (const auto& [frame, position] : expected) EXPECT_EQ(PositionNumber(frame), position) << frame;
+  for (const auto& [frame, position] : expected)
+    EXPECT_EQ(PositionNumber(frame), position) << frame;
   EXPECT_THROW(PositionNumber(0), std::out_of_range);
 }
 
@@ -134,9 +136,9 @@ TEST(Fingering, EveryCandidateSoundsItsPitchWithinTheHandsReach) {
       EXPECT_GE(cand.unary, 0.0);
       if (cand.finger == kOpenString) continue;
       // The pad lies within the finger's reach of its natural place in the frame.
-      const double scale = (StopDistance(model.violin, cand.frame + 1) -
-                            StopDistance(model.violin, cand.frame)) /
-                           (StopDistance(model.violin, 3) - StopDistance(model.violin, 2));
+      const double scale =
+          (StopDistance(model.violin, cand.frame + 1) - StopDistance(model.violin, cand.frame)) /
+          (StopDistance(model.violin, 3) - StopDistance(model.violin, 2));
       const double offset = StopDistance(model.violin, cand.semitones) - cand.frame_x_m -
                             scale * model.span.natural_m[cand.finger - 1];
       const double opening = cand.finger == 1 ? -offset : offset;
@@ -310,9 +312,10 @@ TEST(Fingering, ChordsUseRisingNeighbouringStringsAndOneFrame) {
   const FingeringModel model = AdultModel();
   // G major chord G3 D4 B4 G5 (four strings), then a double-stop fifth D5-A5 (one finger
   // across two strings), then a sixth given highest note first.
-  const std::vector<FingeringNote> notes = {
-      {55, 0.0, 1.0, 0.8, 0}, {62, 0.0, 1.0, 0.8, 0}, {71, 0.0, 1.0, 0.8, 0}, {79, 0.0, 1.0, 0.8, 0},
-      {74, 1.0, 1.0, 0.5, 1}, {81, 1.0, 1.0, 0.5, 1}, {72, 2.0, 1.0, 0.5, 2}, {64, 2.0, 1.0, 0.5, 2}};
+  const std::vector<FingeringNote> notes = {{55, 0.0, 1.0, 0.8, 0}, {62, 0.0, 1.0, 0.8, 0},
+                                            {71, 0.0, 1.0, 0.8, 0}, {79, 0.0, 1.0, 0.8, 0},
+                                            {74, 1.0, 1.0, 0.5, 1}, {81, 1.0, 1.0, 0.5, 1},
+                                            {72, 2.0, 1.0, 0.5, 2}, {64, 2.0, 1.0, 0.5, 2}};
   const FingeringGraph graph(model, notes);
   EXPECT_EQ(graph.order(), (std::vector<int>{0, 1, 2, 3, 4, 5, 7, 6}));
   const Fingering f = SolveBestFirst(graph);

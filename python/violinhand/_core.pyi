@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Digit', 'Hand', 'HandKinematics', 'IkBatchResult', 'IkOptions', 'IkResult', 'IkStatus', 'IkSummary', 'Mlp', 'MlpTrainSummary', 'PlayingPose', 'StopPoint', 'Violin', 'bone_segments', 'skeleton_joint_parents', 'skeleton_joint_paths', 'skeleton_transforms']
+__all__: list[str] = ['Digit', 'FingeringGraph', 'FingeringOptions', 'FingeringSolution', 'Hand', 'HandKinematics', 'HandSpan', 'HandSpanOptions', 'IkBatchResult', 'IkOptions', 'IkResult', 'IkStatus', 'IkSummary', 'Mlp', 'MlpTrainSummary', 'PlayingPose', 'StopPoint', 'Violin', 'bone_segments', 'fingering_hand_span', 'position_number', 'skeleton_joint_parents', 'skeleton_joint_paths', 'skeleton_transforms']
 class PlayingPose:
     """
     Where the violin sits in the world (Y up, player facing +Z).
@@ -737,9 +737,279 @@ class Mlp:
     @parameters.setter
     def parameters(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
         ...
+class FingeringOptions:
+    """
+    Weights of the fingering effort (dimensionless; 1 = a finger at the edge of its comfortable reach). See cpp/include/violinhand/fingering.hpp for each term.
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def beyond_heel_weight_per_cm(self) -> float:
+        ...
+    @beyond_heel_weight_per_cm.setter
+    def beyond_heel_weight_per_cm(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def broken_double_stop_weight(self) -> float:
+        ...
+    @broken_double_stop_weight.setter
+    def broken_double_stop_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def broken_string_pair_change_weight(self) -> float:
+        ...
+    @broken_string_pair_change_weight.setter
+    def broken_string_pair_change_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def contraction_weight(self) -> float:
+        ...
+    @contraction_weight.setter
+    def contraction_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def crossing_fast_ioi_s(self) -> float:
+        ...
+    @crossing_fast_ioi_s.setter
+    def crossing_fast_ioi_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def crossing_skip_weight(self) -> float:
+        ...
+    @crossing_skip_weight.setter
+    def crossing_skip_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def crossing_weight(self) -> float:
+        ...
+    @crossing_weight.setter
+    def crossing_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def open_loud_velocity(self) -> float:
+        ...
+    @open_loud_velocity.setter
+    def open_loud_velocity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def open_loud_weight(self) -> float:
+        ...
+    @open_loud_weight.setter
+    def open_loud_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def open_sustain_s(self) -> float:
+        ...
+    @open_sustain_s.setter
+    def open_sustain_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def open_sustain_weight(self) -> float:
+        ...
+    @open_sustain_weight.setter
+    def open_sustain_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def outside_first_position_weight(self) -> float:
+        ...
+    @outside_first_position_weight.setter
+    def outside_first_position_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def position_weight_per_cm(self) -> float:
+        ...
+    @position_weight_per_cm.setter
+    def position_weight_per_cm(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def same_finger_fifth_weight(self) -> float:
+        ...
+    @same_finger_fifth_weight.setter
+    def same_finger_fifth_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def same_finger_weight(self) -> float:
+        ...
+    @same_finger_weight.setter
+    def same_finger_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def shift_free_discount(self) -> float:
+        ...
+    @shift_free_discount.setter
+    def shift_free_discount(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def shift_free_full_s(self) -> float:
+        ...
+    @shift_free_full_s.setter
+    def shift_free_full_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def shift_hold_share(self) -> float:
+        ...
+    @shift_hold_share.setter
+    def shift_hold_share(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def shift_speed_weight(self) -> float:
+        ...
+    @shift_speed_weight.setter
+    def shift_speed_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def shift_weight(self) -> float:
+        ...
+    @shift_weight.setter
+    def shift_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def shift_weight_per_cm(self) -> float:
+        ...
+    @shift_weight_per_cm.setter
+    def shift_weight_per_cm(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stretch_weight(self) -> float:
+        ...
+    @stretch_weight.setter
+    def stretch_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class HandSpanOptions:
+    """
+    How the hand's span is derived.
+    """
+    def __init__(self) -> None:
+        ...
+    @property
+    def comfortable_share(self) -> float:
+        ...
+    @comfortable_share.setter
+    def comfortable_share(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def playing_mcp_flexion_rad(self) -> float:
+        ...
+    @playing_mcp_flexion_rad.setter
+    def playing_mcp_flexion_rad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def playing_pip_flexion_rad(self) -> float:
+        ...
+    @playing_pip_flexion_rad.setter
+    def playing_pip_flexion_rad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class HandSpan:
+    """
+    Reach of each finger (index 0 = finger 1) along the string in one hand frame, metres from the index's natural place toward the bridge.
+    """
+    @property
+    def comfortable_back_m(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def comfortable_forward_m(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def max_back_m(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def max_forward_m(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def natural_m(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def pad_width_m(self) -> float:
+        ...
+class FingeringSolution:
+    """
+    One fingering, score order.
+    """
+    @property
+    def cost(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (N,) float: each note's effort and that of the step into it
+        """
+    @property
+    def finger(self) -> numpy.typing.NDArray[numpy.int32]:
+        """
+        (N,) int: 0 open .. 4 little
+        """
+    @property
+    def frame(self) -> numpy.typing.NDArray[numpy.int32]:
+        """
+        (N,) int: semitones of the index's natural stop (hand frame)
+        """
+    @property
+    def position(self) -> numpy.typing.NDArray[numpy.int32]:
+        """
+        (N,) int: conventional position number
+        """
+    @property
+    def string(self) -> numpy.typing.NDArray[numpy.int32]:
+        """
+        (N,) int: 0 G .. 3 E
+        """
+    @property
+    def total_cost(self) -> float:
+        ...
+class FingeringGraph:
+    """
+    Candidates and effort of a score's fingering. Arrays are (N,) in score order: MIDI pitch, onset and duration in seconds, velocity 0..1, chord id (-1 alone), and the string and finger printed in the score (-1 free). forbidden: (note, string, finger, position) tuples, -1 = any.
+    """
+    def __init__(self, pitch: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], onset_s: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], duration_s: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], velocity: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], chord: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], string: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], finger: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], hand: Hand | None = None, options: FingeringOptions | None = None, span_options: HandSpanOptions | None = None, violin: Violin | None = None, forbidden: collections.abc.Sequence[tuple[typing.SupportsInt | typing.SupportsIndex, typing.SupportsInt | typing.SupportsIndex, typing.SupportsInt | typing.SupportsIndex, typing.SupportsInt | typing.SupportsIndex]] = []) -> None:
+        ...
+    def alternatives(self) -> list:
+        """
+        Per score note, [(string, finger, position, frame, total_cost)] cheapest first: the best complete fingering through each placement (exact min-marginals).
+        """
+    def candidates(self, k: typing.SupportsInt | typing.SupportsIndex) -> dict:
+        """
+        Candidates of serial note k: dict of (K,) arrays.
+        """
+    def k_best(self, k: typing.SupportsInt | typing.SupportsIndex) -> list[FingeringSolution]:
+        """
+        The k cheapest fingerings differing in some note's (string, finger, position).
+        """
+    def path_cost(self, path: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> float:
+        """
+        Total effort of a path (candidate index per serial note).
+        """
+    def solve(self, method: str = 'best_first') -> tuple[FingeringSolution, dict]:
+        """
+        (FingeringSolution, summary dict); the solution is empty when infeasible.
+        """
+    def transition_costs(self, k: typing.SupportsInt | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (K_k, K_k+1) efforts of stepping from serial note k to k + 1, excluding the second note's own effort; inf where impossible.
+        """
+    @property
+    def feasible(self) -> bool:
+        ...
+    @property
+    def note_count(self) -> int:
+        ...
+    @property
+    def order(self) -> numpy.typing.NDArray[numpy.int32]:
+        """
+        (N,) int: score index of each note in serial order
+        """
+    @property
+    def span(self) -> HandSpan:
+        ...
 def bone_segments(hand: Hand | None = None) -> dict:
     """
     The hand's visible body as rounded segments, each rigidly bound to one joint: a dict of 'name' (M names), 'joint' (M,) skeleton joint index, 'start' and 'end' (M, 3) in that joint's frame, metres, 'radius' (M, 2) radii at start and end, metres.
+    """
+def fingering_hand_span(hand: Hand, options: HandSpanOptions | None = None) -> HandSpan:
+    """
+    How far each finger of `hand` reaches along a string in one hand frame.
+    """
+def position_number(frame_semitones: typing.SupportsInt | typing.SupportsIndex) -> int:
+    """
+    Conventional position number of a hand frame (semitones of the index's stop).
     """
 def skeleton_joint_parents() -> list[int]:
     """

@@ -210,10 +210,10 @@ int PositionNumber(int frame_semitones);
 /// One way to play one note.
 struct Candidate {
   int string = 0;
-  int finger = 0;     ///< 0 open .. 4
-  int frame = 0;      ///< semitones of the index's natural stop; open strings: the carried one
-  int semitones = 0;  ///< stop above the open string (0 open)
-  int position = 0;   ///< PositionNumber(frame)
+  int finger = 0;          ///< 0 open .. 4
+  int frame = 0;           ///< semitones of the index's natural stop; open strings: the carried one
+  int semitones = 0;       ///< stop above the open string (0 open)
+  int position = 0;        ///< PositionNumber(frame)
   double frame_x_m = 0.0;  ///< the frame's stop: metres from the nut (StopDistance(frame))
   double unary = 0.0;      ///< the note's own effort in this placement
 };
@@ -250,19 +250,14 @@ class FingeringGraph {
   /// taking a open whenever note k has an open candidate (the cheaper case). Every other
   /// transition term is >= 0, so this bounds TransitionCost from below (search heuristic).
   double ShiftLowerBound(int k, int frame_a, int frame_b) const;
-  /// The string-crossing term of TransitionCost(k, a, b) for a on `string_a`, b on
-  /// `string_b` (0 inside a chord, where the strings sound together).
-  double CrossingCost(int k, int string_a, int string_b) const;
-  /// True when serial note k has an open-string candidate.
-  bool has_open(int k) const { return has_open_[k]; }
 
   const FingeringModel& model() const { return model_; }
 
  private:
   struct Edge {
-    bool chord = false;          // k and k + 1 sound together
-    bool broken_pair = false;    // k, k + 1 are a broken double stop
-    bool broken_run = false;     // k ends one pair of a broken double-stop run, k + 1 starts the next
+    bool chord = false;        // k and k + 1 sound together
+    bool broken_pair = false;  // k, k + 1 are a broken double stop
+    bool broken_run = false;   // k ends one pair of a broken double-stop run, k + 1 starts the next
     bool held_together = false;  // both notes' fingers stay down together (chord or broken pair)
     bool same_pitch = false;
     double crossing_factor = 1;  // 1 + crossing_fast_ioi_s / ioi
@@ -283,9 +278,9 @@ class FingeringGraph {
   std::vector<int> order_;
   std::vector<int> offsets_;
   std::vector<Candidate> candidates_;
-  std::vector<Edge> edges_;          // edges_[k]: serial k -> k + 1
+  std::vector<Edge> edges_;  // edges_[k]: serial k -> k + 1
   std::vector<char> has_open_;
-  std::vector<double> frame_x_m_;    // x of the stop `s` semitones up, s = 0 .. highest
+  std::vector<double> frame_x_m_;      // x of the stop `s` semitones up, s = 0 .. highest
   std::vector<double> posture_scale_;  // per frame: its semitone's length over first position's
   int highest_semitone_ = 0;
 };
@@ -304,13 +299,13 @@ enum class FingeringStatus : int {
 
 struct FingeringSummary {
   FingeringStatus status = FingeringStatus::kInfeasible;
-  double lower_bound = 0.0;  ///< the heuristic's estimate at the start (initial cost)
+  double lower_bound = 0.0;             ///< the heuristic's estimate at the start (initial cost)
   double total_cost = kInfiniteEffort;  ///< final cost: the optimum
-  int64_t candidates = 0;        ///< nodes of the graph
-  int64_t nodes_expanded = 0;    ///< prefixes taken off the queue and extended
-  int64_t nodes_generated = 0;   ///< prefixes put on the queue
-  int64_t duplicates_pruned = 0; ///< prefixes dropped: a cheaper one reached the same state
-  int64_t peak_queue = 0;        ///< largest queue size
+  int64_t candidates = 0;               ///< nodes of the graph
+  int64_t nodes_expanded = 0;           ///< prefixes taken off the queue and extended
+  int64_t nodes_generated = 0;          ///< prefixes put on the queue
+  int64_t duplicates_pruned = 0;        ///< prefixes dropped: a cheaper one reached the same state
+  int64_t peak_queue = 0;               ///< largest queue size
   /// Working memory of the solve at its peak (per-node arrays and the queue), bytes.
   int64_t peak_memory_bytes = 0;
 };
@@ -324,8 +319,7 @@ struct FingeringSummary {
 Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary = nullptr);
 
 /// The exact dynamic programme (Viterbi) over the same graph; the reference for the search.
-Fingering SolveDynamicProgramming(const FingeringGraph& graph,
-                                  FingeringSummary* summary = nullptr);
+Fingering SolveDynamicProgramming(const FingeringGraph& graph, FingeringSummary* summary = nullptr);
 
 /// The `k` cheapest fingerings that differ in the visible placement (string, finger,
 /// position) of at least one note, cheapest first (Lawler's partition of the solution space
