@@ -27,27 +27,28 @@ int LabelOf(const Candidate& c) {
   return (c.string * (kLastFinger + 1) + c.finger) * 1024 + c.position;
 }
 
-// Forward costs: alpha(k, c) = cheapest prefix ending in candidate c of note k, its own unary
-// included; back(k, c) = the candidate of note k - 1 it came from.
-struct Forward {
-  std::vector<double> alpha;
-  std::vector<int> back;
+// One pass of the dynamic programme over every node (flat index): its cost and the node of
+// the neighbouring note it is linked to.
+struct Pass {
+  explicit Pass(int nodes) : cost(nodes, kInfiniteEffort), link(nodes, -1) {}
+  std::vector<double> cost;
+  std::vector<int> link;
 };
 
-Forward ForwardPass(const FingeringGraph& graph, const std::vector<int>& offsets) {
-  Forward fw;
-  fw.alpha.assign(offsets.back(), kInfiniteEffort);
-  fw.back.assign(offsets.back(), -1);
+// Forward: cost = the cheapest prefix ending in candidate c of note k, its own unary
+// included; link = the candidate of note k - 1 it came from.
+Pass ForwardPass(const FingeringGraph& graph, const std::vector<int>& offsets) {
+  Pass fw(offsets.back());
   const int n = graph.note_count();
   if (n == 0) return fw;
-  for (int c = 0; c < graph.candidate_count(0); ++c) fw.alpha[c] = graph.candidate(0, c).unary;
+  for (int c = 0; c < graph.candidate_count(0); ++c) fw.cost[c] = graph.candidate(0, c).unary;
   std::vector<double> step;
   for (int k = 0; k + 1 < n; ++k) {
     step.resize(graph.candidate_count(k + 1));
-    double* next = &fw.alpha[offsets[k + 1]];
-    int* back = &fw.back[offsets[k + 1]];
+    double* next = &fw.cost[offsets[k + 1]];
+    int* back = &fw.link[offsets[k + 1]];
     for (int a = 0; a < graph.candidate_count(k); ++a) {
-      const double g = fw.alpha[offsets[k] + a];
+      const double g = fw.cost[offsets[k] + a];
       if (g == kInfiniteEffort) continue;
       graph.StepCosts(k, a, step.data());
       for (size_t b = 0; b < step.size(); ++b) {
@@ -61,24 +62,17 @@ Forward ForwardPass(const FingeringGraph& graph, const std::vector<int>& offsets
   return fw;
 }
 
-// Backward costs: beta(k, c) = cheapest way to finish after candidate c of note k (notes
-// k + 1 .. n - 1, c's unary excluded); next(k, c) = the candidate of note k + 1 it goes on to.
-struct Backward {
-  std::vector<double> beta;
-  std::vector<int> next;
-};
-
-Backward BackwardPass(const FingeringGraph& graph, const std::vector<int>& offsets) {
-  Backward bw;
-  bw.beta.assign(offsets.back(), kInfiniteEffort);
-  bw.next.assign(offsets.back(), -1);
+// Backward: cost = the cheapest way to finish after candidate c of note k (notes k + 1 ..
+// n - 1, c's unary excluded); link = the candidate of note k + 1 it goes on to.
+Pass BackwardPass(const FingeringGraph& graph, const std::vector<int>& offsets) {
+  Pass bw(offsets.back());
   const int n = graph.note_count();
   if (n == 0) return bw;
-  for (int c = 0; c < graph.candidate_count(n - 1); ++c) bw.beta[offsets[n - 1] + c] = 0.0;
+  for (int c = 0; c < graph.candidate_count(n - 1); ++c) bw.cost[offsets[n - 1] + c] = 0.0;
   std::vector<double> step;
   for (int k = n - 2; k >= 0; --k) {
     step.resize(graph.candidate_count(k + 1));
-    const double* rest = &bw.beta[offsets[k + 1]];
+    const double* rest = &bw.cost[offsets[k + 1]];
     for (int a = 0; a < graph.candidate_count(k); ++a) {
       graph.StepCosts(k, a, step.data());
       double best = kInfiniteEffort;
@@ -89,8 +83,8 @@ Backward BackwardPass(const FingeringGraph& graph, const std::vector<int>& offse
           best_b = static_cast<int>(b);
         }
       }
-      bw.beta[offsets[k] + a] = best;
-      bw.next[offsets[k] + a] = best_b;
+      bw.cost[offsets[k] + a] = best;
+      bw.link[offsets[k] + a] = best_b;
     }
   }
   return bw;
@@ -355,15 +349,15 @@ Fingering SolveDynamicProgramming(const FingeringGraph& graph, FingeringSummary*
     return {};
   }
   const std::vector<int> offsets = Offsets(graph);
-  const Forward fw = ForwardPass(graph, offsets);
+  const Pass fw = ForwardPass(graph, offsets);
   s.nodes_expanded = offsets.back();
   s.peak_memory_bytes = static_cast<int64_t>(offsets.size() * sizeof(int) +
-                                             fw.alpha.size() * (sizeof(double) + sizeof(int)));
+                                             fw.cost.size() * (sizeof(double) + sizeof(int)));
   int last = -1;
   double best = kInfiniteEffort;
   for (int c = 0; c < graph.candidate_count(n - 1); ++c) {
-    if (fw.alpha[offsets[n - 1] + c] < best) {
-      best = fw.alpha[offsets[n - 1] + c];
+    if (fw.cost[offsets[n - 1] + c] < best) {
+      best = fw.cost[offsets[n - 1] + c];
       last = c;
     }
   }
@@ -372,7 +366,7 @@ Fingering SolveDynamicProgramming(const FingeringGraph& graph, FingeringSummary*
     if (summary) *summary = s;
     return {};
   }
-  Fingering result = FingeringOfPath(graph, PathFromForward(graph, offsets, fw.back, last));
+  Fingering result = FingeringOfPath(graph, PathFromForward(graph, offsets, fw.link, last));
   s.status = FingeringStatus::kOptimal;
   s.lower_bound = best;
   s.total_cost = result.total_cost;
@@ -383,14 +377,14 @@ Fingering SolveDynamicProgramming(const FingeringGraph& graph, FingeringSummary*
 std::vector<std::vector<Alternative>> PlacementAlternatives(const FingeringGraph& graph) {
   const int n = graph.note_count();
   const std::vector<int> offsets = Offsets(graph);
-  const Forward fw = ForwardPass(graph, offsets);
-  const Backward bw = BackwardPass(graph, offsets);
+  const Pass fw = ForwardPass(graph, offsets);
+  const Pass bw = BackwardPass(graph, offsets);
   std::vector<std::vector<Alternative>> result(n);
   for (int k = 0; k < n; ++k) {
     std::vector<Alternative>& list = result[graph.order()[k]];
     std::vector<int> labels;
     for (int c = 0; c < graph.candidate_count(k); ++c) {
-      const double total = fw.alpha[offsets[k] + c] + bw.beta[offsets[k] + c];
+      const double total = fw.cost[offsets[k] + c] + bw.cost[offsets[k] + c];
       if (total == kInfiniteEffort) continue;
       const Candidate& cand = graph.candidate(k, c);
       const int label = LabelOf(cand);
@@ -415,7 +409,7 @@ std::vector<Fingering> KBestFingerings(const FingeringGraph& graph, int k_best) 
   const int n = graph.note_count();
   if (n == 0) return {Fingering{}};
   const std::vector<int> offsets = Offsets(graph);
-  const Backward bw = BackwardPass(graph, offsets);
+  const Pass bw = BackwardPass(graph, offsets);
 
   // A part of the solution space (Lawler): notes 0 .. m - 1 keep the labels of found path
   // `parent`, note m avoids the labels `excluded`, the rest is free. `cost` is its optimum.
@@ -461,7 +455,7 @@ std::vector<Fingering> KBestFingerings(const FingeringGraph& graph, int k_best) 
     for (int c = 0; c < graph.candidate_count(j); ++c) {
       const int label = LabelOf(graph.candidate(j, c));
       if (std::find(excluded.begin(), excluded.end(), label) != excluded.end()) continue;
-      const double total = fwd[c] + bw.beta[offsets[j] + c];
+      const double total = fwd[c] + bw.cost[offsets[j] + c];
       if (total < best.first) best = {total, c};
     }
     return best;
@@ -481,7 +475,7 @@ std::vector<Fingering> KBestFingerings(const FingeringGraph& graph, int k_best) 
     std::vector<int> path(n, -1);
     path[part.m] = best_at(part.m, part.excluded).second;
     for (int j = part.m; j > 0; --j) path[j - 1] = back[offsets[j] + path[j]];
-    for (int j = part.m; j + 1 < n; ++j) path[j + 1] = bw.next[offsets[j] + path[j]];
+    for (int j = part.m; j + 1 < n; ++j) path[j + 1] = bw.link[offsets[j] + path[j]];
     result.push_back(FingeringOfPath(graph, path));
     paths.push_back(path);
     if (static_cast<int>(result.size()) == k_best) break;
