@@ -24,6 +24,7 @@ using IntArray = py::array_t<int, py::array::c_style | py::array::forcecast>;
 
 void BindViolin(py::module_& m);
 void BindMlp(py::module_& m);
+void BindPowell(py::module_& m);
 void BindSkeleton(py::module_& m);
 void BindHand(py::module_& m);
 void BindIk(py::module_& m);

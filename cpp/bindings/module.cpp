@@ -13,4 +13,5 @@ PYBIND11_MODULE(_core, m) {
   violinhand::bindings::BindMlp(m);
   violinhand::bindings::BindSkeleton(m);
   violinhand::bindings::BindFingering(m);
+  violinhand::bindings::BindPowell(m);
 }

@@ -12,9 +12,12 @@ from violinhand._core import (
     Mlp,
     MlpTrainSummary,
     PlayingPose,
+    PowellResult,
+    PowellStatus,
     StopPoint,
     Violin,
     __version__,
+    minimize_powell,
 )
 from violinhand.mlp_io import load_networks, save_networks
 from violinhand.score import Score, load_score
@@ -31,11 +34,14 @@ __all__ = [
     "Mlp",
     "MlpTrainSummary",
     "PlayingPose",
+    "PowellResult",
+    "PowellStatus",
     "Score",
     "StopPoint",
     "Violin",
     "__version__",
     "load_networks",
     "load_score",
+    "minimize_powell",
     "save_networks",
 ]

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Digit', 'FingeringGraph', 'FingeringOptions', 'FingeringSolution', 'Hand', 'HandKinematics', 'HandSpan', 'HandSpanOptions', 'IkBatchResult', 'IkOptions', 'IkResult', 'IkStatus', 'IkSummary', 'Mlp', 'MlpTrainSummary', 'PlayingPose', 'StopPoint', 'Violin', 'bone_segments', 'fingering_hand_span', 'position_number', 'skeleton_joint_parents', 'skeleton_joint_paths', 'skeleton_transforms']
+__all__: list[str] = ['Digit', 'FingeringGraph', 'FingeringOptions', 'FingeringSolution', 'Hand', 'HandKinematics', 'HandSpan', 'HandSpanOptions', 'IkBatchResult', 'IkOptions', 'IkResult', 'IkStatus', 'IkSummary', 'Mlp', 'MlpTrainSummary', 'PlayingPose', 'PowellResult', 'PowellStatus', 'StopPoint', 'Violin', 'WristLikeProblem', 'bone_segments', 'fingering_hand_span', 'minimize_powell', 'position_number', 'skeleton_joint_parents', 'skeleton_joint_paths', 'skeleton_transforms']
 class PlayingPose:
     """
     Where the violin sits in the world (Y up, player facing +Z).
@@ -999,6 +999,115 @@ class FingeringGraph:
     @property
     def span(self) -> HandSpan:
         ...
+class PowellStatus:
+    """
+    Why minimize_powell stopped.
+    
+    Members:
+    
+      CONVERGED : the function or x tolerance was met
+    
+      MAX_ITERATIONS : max_iterations ran out
+    
+      MAX_EVALUATIONS : max_evaluations ran out
+    
+      FAILED : the objective returned NaN or an infinity
+    """
+    CONVERGED: typing.ClassVar[PowellStatus]
+    FAILED: typing.ClassVar[PowellStatus]
+    MAX_EVALUATIONS: typing.ClassVar[PowellStatus]
+    MAX_ITERATIONS: typing.ClassVar[PowellStatus]
+    __members__: typing.ClassVar[dict[str, PowellStatus]]
+    @typing.overload
+    def __eq__(self, other: PowellStatus) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: PowellStatus) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class PowellResult:
+    """
+    What minimize_powell found.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def evaluations(self) -> int:
+        """
+        Objective evaluations, the one at x0 included.
+        """
+    @property
+    def fun(self) -> float:
+        """
+        Objective at x, the lowest value seen.
+        """
+    @property
+    def initial_fun(self) -> float:
+        """
+        Objective at x0.
+        """
+    @property
+    def iterations(self) -> int:
+        """
+        Completed iterations.
+        """
+    @property
+    def status(self) -> PowellStatus:
+        ...
+    @property
+    def x(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Best point found, (n,).
+        """
+class WristLikeProblem:
+    """
+    A stand-in for the wrist objective with its shape: x (6,) = wrist position (m) and rotation vector (rad), violin frame.
+    """
+    @staticmethod
+    def rest_state() -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Frame 0's optimum, (6,).
+        """
+    @staticmethod
+    def scale() -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Typical size of each coordinate, (6,): 0.01 m, 0.1 rad.
+        """
+    def __call__(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> float:
+        """
+        The objective at x (6,).
+        """
+    def __init__(self, frame: typing.SupportsInt | typing.SupportsIndex = 1, previous_state: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, frames_per_second: typing.SupportsFloat | typing.SupportsIndex = 60.0) -> None:
+        """
+        The problem of `frame`, measuring movement from `previous_state` (6,), by default the rest state (frame 0's optimum).
+        """
 def bone_segments(hand: Hand | None = None) -> dict:
     """
     The hand's visible body as rounded segments, each rigidly bound to one joint: a dict of 'name' (M names), 'joint' (M,) skeleton joint index, 'start' and 'end' (M, 3) in that joint's frame, metres, 'radius' (M, 2) radii at start and end, metres.
@@ -1006,6 +1115,10 @@ def bone_segments(hand: Hand | None = None) -> dict:
 def fingering_hand_span(hand: Hand, options: HandSpanOptions | None = None) -> HandSpan:
     """
     How far each finger of `hand` reaches along a string in one hand frame.
+    """
+def minimize_powell(fun: typing.Any, x0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], lower: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, upper: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, *, initial_step: typing.SupportsFloat | typing.SupportsIndex = 0.1, scale: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, ftol: typing.SupportsFloat | typing.SupportsIndex = 1e-08, ftol_absolute: typing.SupportsFloat | typing.SupportsIndex = 1e-20, xtol: typing.SupportsFloat | typing.SupportsIndex = 1e-06, line_tolerance: typing.SupportsFloat | typing.SupportsIndex = 0.001, max_iterations: typing.SupportsInt | typing.SupportsIndex = 200, max_evaluations: typing.SupportsInt | typing.SupportsIndex = 10000) -> PowellResult:
+    """
+    Minimise fun(x) -> float from x0 (n,) by Powell's direction-set method with Brent line searches, inside the box lower <= x <= upper ((n,) each, infinities allowed) if given; fun is never evaluated outside it. Lengths are in units of scale (n,), default ones. Converged when an iteration lowers f from f0 to f1 with 2|f0 - f1| <= ftol (|f0| + |f1|) + ftol_absolute, or moves every x[i] by at most xtol * scale[i]. A WristLikeProblem as fun runs without the interpreter (GIL released). Exceptions raised by fun propagate; NaN or infinite values end the run with status FAILED. ValueError for bad x0, bounds or options.
     """
 def position_number(frame_semitones: typing.SupportsInt | typing.SupportsIndex) -> int:
     """

@@ -1,0 +1,208 @@
+"""violinhand's hot parts side by side with what a user would pick instead.
+
+Each comparison is a function taking the number of repeats and returning a Record; register
+it with @comparison and it joins the run, the table and bench/results.json. Both sides get
+the same inputs and must compute the same thing (`agree`); their times are medians over
+repeats in which the two sides alternate, because these machines are noisy.
+
+    python bench/compare.py [--repeats 7] [--only powell] [--clock wall|cpu]
+                            [--output bench/results.json]
+
+--clock cpu times this process's CPU seconds instead of the wall clock, for a machine that
+others are loading (it would overstate a peer that computes on several threads).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+# A timed sample lasts at least this long; fast calls are repeated inside it.
+MIN_SAMPLE_S = 0.05
+CLOCKS = {"wall": time.perf_counter, "cpu": time.process_time}
+clock = CLOCKS["wall"]
+
+
+@dataclass
+class Record:
+    name: str
+    ours_s: float  # median seconds per call, ours
+    peer_s: float  # the same for the peer
+    ratio: float  # peer_s / ours_s: how many times faster ours is
+    agree: bool  # both computed the same thing (same optimum or ours better, ...)
+    details: dict[str, Any] = field(default_factory=dict)
+
+
+COMPARISONS: list[Callable[[int], Record]] = []
+
+
+def comparison(function: Callable[[int], Record]) -> Callable[[int], Record]:
+    """Registers a comparison: a function (repeats) -> Record."""
+    COMPARISONS.append(function)
+    return function
+
+
+def _calls_per_sample(function: Callable[[], Any]) -> int:
+    start = time.perf_counter()
+    function()
+    once = time.perf_counter() - start
+    return max(1, int(MIN_SAMPLE_S / max(once, 1e-9)))
+
+
+def _sample(function: Callable[[], Any], calls: int) -> float:
+    start = clock()
+    for _ in range(calls):
+        function()
+    return (clock() - start) / calls
+
+
+def time_alternating(
+    ours: Callable[[], Any], peer: Callable[[], Any], repeats: int
+) -> tuple[float, float]:
+    """Median seconds per call of each side, the sides alternating first and second."""
+    ours_calls, peer_calls = _calls_per_sample(ours), _calls_per_sample(peer)
+    ours_times: list[float] = []
+    peer_times: list[float] = []
+    for repeat in range(repeats):
+        if repeat % 2 == 0:
+            ours_times.append(_sample(ours, ours_calls))
+            peer_times.append(_sample(peer, peer_calls))
+        else:
+            peer_times.append(_sample(peer, peer_calls))
+            ours_times.append(_sample(ours, ours_calls))
+    return statistics.median(ours_times), statistics.median(peer_times)
+
+
+def _powell_line(name: str, objective: Callable[[np.ndarray], float], repeats: int) -> Record:
+    """Ours (minimize_powell on `objective`) vs scipy's Powell on the wrist-like frame 1,
+    warm-started from frame 0's optimum, same tolerance and initial directions."""
+    import scipy.optimize
+
+    from violinhand import _core
+
+    x0 = _core.WristLikeProblem.rest_state()
+    scale = _core.WristLikeProblem.scale()
+    initial_step = 0.1
+    ftol = 1e-8
+    xtol = 1e-6  # ours: scaled units; scipy: its line searches' relative tolerance / 100
+
+    def ours() -> Any:
+        return _core.minimize_powell(
+            objective, x0, initial_step=initial_step, scale=scale, ftol=ftol, xtol=xtol
+        )
+
+    def peer() -> Any:
+        return scipy.optimize.minimize(
+            objective,
+            x0,
+            method="Powell",
+            options={"ftol": ftol, "xtol": xtol, "direc": np.diag(initial_step * scale)},
+        )
+
+    ours_result, peer_result = ours(), peer()
+    ours_s, peer_s = time_alternating(ours, peer, repeats)
+    return Record(
+        name=name,
+        ours_s=ours_s,
+        peer_s=peer_s,
+        ratio=peer_s / ours_s,
+        # Equal or lower minimum, to the tolerance both were given.
+        agree=bool(ours_result.fun <= peer_result.fun + ftol * abs(peer_result.fun)),
+        details={
+            "ours_evaluations": ours_result.evaluations,
+            "peer_evaluations": int(peer_result.nfev),
+            "ours_fun": ours_result.fun,
+            "peer_fun": float(peer_result.fun),
+        },
+    )
+
+
+@comparison
+def powell_vs_scipy(repeats: int) -> Record:
+    """One warm-started wrist-like solve: ours entirely in C++, scipy calling the same C++
+    objective through Python."""
+    from violinhand import _core
+
+    return _powell_line("powell vs scipy Powell", _core.WristLikeProblem(frame=1), repeats)
+
+
+@comparison
+def powell_vs_scipy_python_objective(repeats: int) -> Record:
+    """The same solve with both minimisers calling the objective as a Python function, so
+    that only the method and its evaluation count differ."""
+    from violinhand import _core
+
+    problem = _core.WristLikeProblem(frame=1)
+    return _powell_line("powell vs scipy Powell (Python objective)", lambda x: problem(x), repeats)
+
+
+def machine() -> dict[str, Any]:
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    import scipy
+
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+    }
+
+
+def print_table(records: list[Record]) -> None:
+    header = f"{'comparison':<44} {'ours':>11} {'peer':>11} {'ratio':>8}  agree  details"
+    print(header)
+    print("-" * len(header))
+    for r in records:
+        details = ", ".join(
+            f"{k}={v:.10g}" if isinstance(v, float) else f"{k}={v}" for k, v in r.details.items()
+        )
+        print(
+            f"{r.name:<44} {r.ours_s * 1e6:>9.1f}us {r.peer_s * 1e6:>9.1f}us "
+            f"{r.ratio:>7.1f}x  {'yes' if r.agree else 'NO':<5}  {details}"
+        )
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=7, help="timed samples per side")
+    parser.add_argument("--only", default="", help="run comparisons whose name contains this")
+    parser.add_argument("--clock", choices=sorted(CLOCKS), default="wall", help="what to time")
+    parser.add_argument(
+        "--output", type=Path, default=Path(__file__).with_name("results.json"), help="JSON out"
+    )
+    args = parser.parse_args(argv)
+    global clock
+    clock = CLOCKS[args.clock]
+    records = [run(args.repeats) for run in COMPARISONS if args.only in run.__name__]
+    print_table(records)
+    args.output.write_text(
+        json.dumps(
+            {"machine": machine(), "clock": args.clock, "records": [asdict(r) for r in records]},
+            indent=2,
+        )
+        + "\n"
+    )
+    return 0 if all(r.agree for r in records) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
