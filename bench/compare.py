@@ -147,6 +147,84 @@ def powell_vs_scipy_python_objective(repeats: int) -> Record:
     return _powell_line("powell vs scipy Powell (Python objective)", lambda x: problem(x), repeats)
 
 
+@comparison
+def usd_write_vs_set_transforms(repeats: int) -> Record:
+    """Ten seconds of music at 60 fps to a .usda: our whole stage (hand, violin, bow, notes)
+    against the hand's animation alone written the way the UsdSkel docs show, one
+    SkelAnimation.SetTransforms(local matrices) per frame; both must play the same joints."""
+    import tempfile
+
+    from pxr import Gf, Usd, UsdSkel, Vt
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+    from fk_performance import G_MAJOR, fk_performance
+    from violinhand import _core, usd
+
+    performance = fk_performance(fps=60.0, notes=G_MAJOR * 4, note_s=0.25, lead_s=0.0)
+    frames = _core.skeleton_transforms(
+        performance.wrist_position,
+        performance.wrist_orientation,
+        performance.finger_angles,
+        performance.thumb_angles,
+    )
+    skeleton_space = frames["skeleton_transforms"]
+    parents = _core.skeleton_joint_parents()
+    joints = _core.skeleton_joint_paths()
+    scratch = tempfile.TemporaryDirectory()
+    ours_path, peer_path = Path(scratch.name) / "ours.usda", Path(scratch.name) / "peer.usda"
+
+    def ours() -> Any:
+        return usd.write_usd(performance, ours_path)
+
+    def peer() -> Any:
+        stage = Usd.Stage.CreateNew(str(peer_path))
+        skeleton = UsdSkel.Skeleton.Define(stage, "/Hand")
+        skeleton.CreateJointsAttr(joints)
+        animation = UsdSkel.Animation.Define(stage, "/Hand/Motion")
+        animation.CreateJointsAttr(joints)
+        UsdSkel.BindingAPI.Apply(skeleton.GetPrim()).CreateAnimationSourceRel().SetTargets(
+            [animation.GetPath()]
+        )
+        for frame, world in enumerate(skeleton_space):
+            local = Vt.Matrix4dArray(
+                [
+                    Gf.Matrix4d(
+                        (np.linalg.inv(world[p]) @ world[j] if p >= 0 else world[j]).T.tolist()
+                    )
+                    for j, p in enumerate(parents)
+                ]
+            )
+            if frame == 0:
+                skeleton.CreateRestTransformsAttr(local)
+                skeleton.CreateBindTransformsAttr(
+                    Vt.Matrix4dArray([Gf.Matrix4d(m.T.tolist()) for m in world])
+                )
+            animation.SetTransforms(local, float(frame))
+        stage.Save()
+
+    ours(), peer()
+    ours_s, peer_s = time_alternating(ours, peer, repeats)
+    worst = 0.0
+    stages = [Usd.Stage.Open(str(path)) for path in (ours_path, peer_path)]
+    queries = []
+    for stage in stages:
+        skeleton = next(p for p in stage.Traverse() if p.IsA(UsdSkel.Skeleton))
+        queries.append(UsdSkel.Cache().GetSkelQuery(UsdSkel.Skeleton(skeleton)))
+    for frame in range(0, len(performance.time), 37):
+        a, b = (np.array(q.ComputeJointSkelTransforms(frame)) for q in queries)
+        worst = max(worst, float(np.abs(a - b).max()))
+    del queries, stages
+    scratch.cleanup()
+    return Record(
+        name="usd write (10 s at 60 fps) vs SetTransforms",
+        ours_s=ours_s,
+        peer_s=peer_s,
+        ratio=peer_s / ours_s,
+        agree=worst < 1e-6,
+        details={"frames": len(performance.time), "max_joint_difference_m": worst},
+    )
+
+
 def machine() -> dict[str, Any]:
     cpu = platform.processor() or platform.machine()
     try:
