@@ -147,7 +147,8 @@ double BowTilt(const ViolinModel& violin, const std::array<int, 2>& strings, dou
 glm::dmat4 BowPose(const ViolinModel& violin, const std::array<int, 2>& strings, double x_m,
                    double tilt_rad, double position, double hair_length_m) {
   RequireBowable(strings);
-  return PoseThrough(ContactPoint(violin, strings, x_m, tilt_rad), tilt_rad, position, hair_length_m);
+  return PoseThrough(ContactPoint(violin, strings, x_m, tilt_rad), tilt_rad, position,
+                     hair_length_m);
 }
 
 Bowing PlanBowing(const ViolinModel& violin, const std::vector<FingeredNote>& notes,
@@ -165,7 +166,8 @@ Bowing PlanBowing(const ViolinModel& violin, const std::vector<FingeredNote>& no
   BowDirection direction = BowDirection::kDown;
   for (size_t g = 0; g < groups.size();) {
     size_t last = g;
-    while (groups[g].slur >= 0 && last + 1 < groups.size() && groups[last + 1].slur == groups[g].slur) {
+    while (groups[g].slur >= 0 && last + 1 < groups.size() &&
+           groups[last + 1].slur == groups[g].slur) {
       ++last;
     }
     BowStroke stroke;
@@ -191,7 +193,8 @@ Bowing PlanBowing(const ViolinModel& violin, const std::vector<FingeredNote>& no
   for (const NoteGroup& g : groups) {
     const auto add = [&](double time_s, int lower, int upper) {
       const std::array<int, 2> strings{lower, upper};
-      bowing.string_changes.push_back({time_s, strings, BowTilt(violin, strings, bowing.contact_x_m)});
+      bowing.string_changes.push_back(
+          {time_s, strings, BowTilt(violin, strings, bowing.contact_x_m)});
     };
     const size_t n = g.strings.size();
     if (n == 1) {
@@ -226,10 +229,10 @@ BowFrame Bowing::At(const ViolinModel& violin, double time_s) const {
     }
   }
   // The strings, and the tilt: it turns toward the next strings just before they sound.
-  const auto next = std::upper_bound(
-      string_changes.begin(), string_changes.end(), time_s,
-      [](double t, const StringChange& c) { return t < c.time_s; });
-  const StringChange& current = next == string_changes.begin() ? string_changes.front() : *(next - 1);
+  const auto next = std::upper_bound(string_changes.begin(), string_changes.end(), time_s,
+                                     [](double t, const StringChange& c) { return t < c.time_s; });
+  const StringChange& current =
+      next == string_changes.begin() ? string_changes.front() : *(next - 1);
   frame.strings = current.strings;
   double tilt = current.tilt_rad;
   glm::dvec3 contact = ContactPoint(violin, current.strings, contact_x_m, current.tilt_rad);

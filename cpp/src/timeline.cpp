@@ -32,9 +32,9 @@ std::string NoteText(int index) { return "note " + std::to_string(index); }
 // A stretch in which one finger holds one stop: one note, a repeated note, or a finger kept
 // down behind later notes.
 struct Contact {
-  int finger = 0;             // 0..3
-  int string = 0;             // the lower string for a fifth
-  int second_string = -1;     // the upper string of a fifth
+  int finger = 0;          // 0..3
+  int string = 0;          // the lower string for a fifth
+  int second_string = -1;  // the upper string of a fifth
   int first_note = 0;
   double onset_s = 0.0;       // sound starts (the first note's onset)
   double last_onset_s = 0.0;  // onset of the last note it sounds
@@ -54,7 +54,8 @@ struct Contact {
   bool OnString(int s) const { return s == string || s == second_string; }
   // Latest the sound may be cut back to: the last note keeps its minimum share.
   double EarliestEnd(double fraction, double next_event_s) const {
-    return last_onset_s + fraction * std::min(last_end_s - last_onset_s, next_event_s - last_onset_s);
+    return last_onset_s +
+           fraction * std::min(last_end_s - last_onset_s, next_event_s - last_onset_s);
   }
 };
 
@@ -76,13 +77,15 @@ struct PlacedNote {
   StopPoint stop;
 };
 
-std::vector<PlacedNote> PlaceNotes(const ViolinModel& violin, const std::vector<FingeredNote>& notes) {
+std::vector<PlacedNote> PlaceNotes(const ViolinModel& violin,
+                                   const std::vector<FingeredNote>& notes) {
   std::vector<PlacedNote> placed(notes.size());
   for (size_t i = 0; i < notes.size(); ++i) {
     const FingeredNote& n = notes[i];
     const int index = static_cast<int>(i);
     if (!std::isfinite(n.onset_s) || !(n.duration_s > 0.0) || !std::isfinite(n.duration_s)) {
-      throw std::invalid_argument(NoteText(index) + ": onset must be finite and duration > 0, got " +
+      throw std::invalid_argument(NoteText(index) +
+                                  ": onset must be finite and duration > 0, got " +
                                   std::to_string(n.onset_s) + ", " + std::to_string(n.duration_s));
     }
     if (i > 0 && n.onset_s < notes[i - 1].onset_s) {
@@ -108,7 +111,8 @@ std::vector<PlacedNote> PlaceNotes(const ViolinModel& violin, const std::vector<
                                   std::to_string(n.hand_frame));
     }
     const int semitones = n.pitch_midi - violin.open_pitch_midi[n.string];
-    if (semitones < 0 || semitones > HighestSemitone(violin) || (n.finger == 0) != (semitones == 0)) {
+    if (semitones < 0 || semitones > HighestSemitone(violin) ||
+        (n.finger == 0) != (semitones == 0)) {
       throw std::invalid_argument(NoteText(index) + ": pitch " + std::to_string(n.pitch_midi) +
                                   " cannot be played on string " + std::to_string(n.string) +
                                   " with finger " + std::to_string(n.finger));
@@ -206,7 +210,8 @@ std::vector<Contact> BuildContacts(const std::vector<FingeredNote>& notes,
 // Position runs of the stopped notes; `run_of_note` gets each note's run (-1 for open
 // strings). The hand's place in a run is the fingering's hand frame when it gives one, else
 // the first finger's stop averaged over the run's notes through kFingerSemitoneOffset.
-std::vector<PositionRun> BuildRuns(const ViolinModel& violin, const std::vector<FingeredNote>& notes,
+std::vector<PositionRun> BuildRuns(const ViolinModel& violin,
+                                   const std::vector<FingeredNote>& notes,
                                    const std::vector<PlacedNote>& placed,
                                    std::vector<int>& run_of_note) {
   std::vector<PositionRun> runs;
@@ -226,7 +231,8 @@ std::vector<PositionRun> BuildRuns(const ViolinModel& violin, const std::vector<
   }
   for (size_t k = 0; k < runs.size(); ++k) {
     const int frame = notes[runs[k].first_note].hand_frame;
-    runs[k].x_m = StopDistance(violin, frame >= 0 ? frame : std::max(0.0, semitone_sum[k] / count[k]));
+    runs[k].x_m =
+        StopDistance(violin, frame >= 0 ? frame : std::max(0.0, semitone_sum[k] / count[k]));
   }
   return runs;
 }
@@ -250,8 +256,8 @@ std::vector<HandShift> BuildShifts(const HandModel& hand, const std::vector<Posi
     double released_s = start_s;
     for (Contact& c : contacts) {
       if (c.run >= static_cast<int>(k) || c.end_s + c.pull_time_s <= start_s) continue;
-      const double cut = std::max(start_s - c.pull_time_s, c.EarliestEnd(options.min_sound_fraction,
-                                                                          runs[k].start_s));
+      const double cut = std::max(start_s - c.pull_time_s,
+                                  c.EarliestEnd(options.min_sound_fraction, runs[k].start_s));
       c.end_s = std::min(c.end_s, cut);
       released_s = std::max(released_s, c.end_s + c.pull_time_s);
     }
@@ -319,15 +325,16 @@ void AppendFlightTo(const Timeline& timeline, const Contact& c, double earliest_
   const double end_s = c.onset_s - c.push_time_s;
   if (!(end_s > earliest_s)) return;
   const double speed = timeline.fingertip_top_speed_mps;
-  double start_s =
-      end_s - std::max(options.min_flight_time_s, FlightTime(Flight(rest(end_s), c, options), speed));
+  double start_s = end_s - std::max(options.min_flight_time_s,
+                                    FlightTime(Flight(rest(end_s), c, options), speed));
   for (const HandShift& shift : timeline.shifts) {
     if (shift.start_s < end_s && shift.end_s > start_s) start_s = std::min(start_s, shift.start_s);
   }
   start_s = std::max(start_s, earliest_s);
   FingerSegment flight = Flight(rest(start_s), c, options);
-  flight.start_s = std::max(earliest_s, std::min(start_s, end_s - std::max(options.min_flight_time_s,
-                                                                              FlightTime(flight, speed))));
+  flight.start_s = std::max(
+      earliest_s,
+      std::min(start_s, end_s - std::max(options.min_flight_time_s, FlightTime(flight, speed))));
   flight.end_s = end_s;
   if (flight.end_s > flight.start_s && FlightTime(flight, speed) > 0.0) out.push_back(flight);
 }
@@ -387,16 +394,19 @@ double FlightParameterAt(double c, double k, double s) {
 
 glm::dvec3 SegmentPoint(const FingerSegment& segment, double time_s) {
   const double span = segment.end_s - segment.start_s;
-  const double progress = span > 0.0 ? std::clamp((time_s - segment.start_s) / span, 0.0, 1.0) : 1.0;
+  const double progress =
+      span > 0.0 ? std::clamp((time_s - segment.start_s) / span, 0.0, 1.0) : 1.0;
   if (segment.state == FingerState::kSound) return segment.from;
   if (segment.state != FingerState::kPreFly || segment.arc_height_m <= 0.0) {
     return segment.from + progress * (segment.to - segment.from);
   }
   const double c = glm::length(segment.to - segment.from);
   const double k = 4.0 * segment.arc_height_m;
-  const double u = c < 1e-15 ? progress
-                              : FlightParameterAt(c, k, progress * FlightLength(segment.from, segment.to,
-                                                                                 segment.arc_height_m));
+  const double u =
+      c < 1e-15
+          ? progress
+          : FlightParameterAt(
+                c, k, progress * FlightLength(segment.from, segment.to, segment.arc_height_m));
   return segment.from + u * (segment.to - segment.from) + k * u * (1.0 - u) * segment.arc_direction;
 }
 
@@ -431,8 +441,9 @@ Timeline BuildTimeline(const ViolinModel& violin, const HandModel& hand,
       const double flight_s = FlightTime(Flight(c1.Hover(hover), c2, options), top_speed);
       const double needed_s = c1.pull_time_s + flight_s + c2.push_time_s;
       if (c2.onset_s - c1.end_s >= needed_s) continue;
-      c1.end_s = std::min(c1.end_s, std::max(c2.onset_s - needed_s,
-                                             c1.EarliestEnd(options.min_sound_fraction, c2.onset_s)));
+      c1.end_s = std::min(
+          c1.end_s,
+          std::max(c2.onset_s - needed_s, c1.EarliestEnd(options.min_sound_fraction, c2.onset_s)));
       const double scale = std::min(1.0, (c2.onset_s - c1.end_s) / needed_s);
       c1.pull_time_s *= scale;
       c2.push_time_s *= scale;
@@ -466,7 +477,8 @@ Timeline BuildTimeline(const ViolinModel& violin, const HandModel& hand,
         const double idle_flight_s = FlightTime(Flight(rest(push_start_s), c, options), top_speed);
         if (push_start_s - free_start_s >= options.post_fly_time_s + idle_flight_s) {
           if (options.post_fly_time_s > 0.0) {
-            out.push_back(Segment(FingerState::kPostFly, free_start_s, post_end_s, lifted, post_end, p));
+            out.push_back(
+                Segment(FingerState::kPostFly, free_start_s, post_end_s, lifted, post_end, p));
           }
           AppendFlightTo(timeline, c, post_end_s, rest, options, out);
         } else {
@@ -488,7 +500,8 @@ Timeline BuildTimeline(const ViolinModel& violin, const HandModel& hand,
   for (size_t j = 0; j < notes.size(); ++j) {
     const double end_s = notes[j].onset_s + notes[j].duration_s;
     timeline.end_s = std::max(timeline.end_s, end_s);
-    if (notes[j].finger == 0) timeline.open_intervals[notes[j].string].push_back({notes[j].onset_s, end_s});
+    if (notes[j].finger == 0)
+      timeline.open_intervals[notes[j].string].push_back({notes[j].onset_s, end_s});
   }
   return timeline;
 }
@@ -509,9 +522,9 @@ namespace {
 // The segment of `segments` under way at `time_s`, or nullptr (idle). A segment owns
 // [start, end); a later segment wins at a shared boundary.
 const FingerSegment* SegmentAt(const std::vector<FingerSegment>& segments, double time_s) {
-  const auto after = std::upper_bound(
-      segments.begin(), segments.end(), time_s,
-      [](double t, const FingerSegment& s) { return t < s.start_s; });
+  const auto after =
+      std::upper_bound(segments.begin(), segments.end(), time_s,
+                       [](double t, const FingerSegment& s) { return t < s.start_s; });
   if (after == segments.begin()) return nullptr;
   const FingerSegment& s = *(after - 1);
   return time_s < s.end_s ? &s : nullptr;
@@ -549,15 +562,17 @@ bool Timeline::FollowFingertip(int finger, double time_s, const glm::dvec3& pad)
     throw std::out_of_range("finger must be 0..3, got " + std::to_string(finger));
   }
   std::vector<FingerSegment>& list = segments[finger];
-  const auto after = std::upper_bound(
-      list.begin(), list.end(), time_s, [](double t, const FingerSegment& s) { return t < s.start_s; });
+  const auto after =
+      std::upper_bound(list.begin(), list.end(), time_s,
+                       [](double t, const FingerSegment& s) { return t < s.start_s; });
   FingerSegment* flight = nullptr;
   if (after != list.begin() && time_s < (after - 1)->end_s) {
     flight = &*(after - 1);  // under way: is it a flight not yet anchored?
     if (flight->state != FingerState::kPreFly || flight->anchored) return false;
   } else {
     // Idle: does the next flight need to start now from where the fingertip really is?
-    if (after == list.end() || after->state != FingerState::kPreFly || after->anchored) return false;
+    if (after == list.end() || after->state != FingerState::kPreFly || after->anchored)
+      return false;
     FingerSegment from_pad = *after;
     from_pad.from = pad;
     const double needed_s =

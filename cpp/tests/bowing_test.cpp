@@ -1,9 +1,9 @@
 #include "violinhand/motion/bowing.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 namespace violinhand {
 namespace {
@@ -53,10 +53,14 @@ TEST(Bowing, ASlurUsesTheWholeBowUnlessThatIsTooFast) {
 TEST(Bowing, TheBowReversesExactlyAtBowChangesAndStaysOnTheHair) {
   // Separate notes and slurs in turn, with a rest: every stroke alternates direction.
   const double q = kQuarterAt72;
-  const std::vector<FingeredNote> notes = {
-      Note(0, q, kStringG),          Note(q, 0.5 * q, kStringD, 1), Note(1.5 * q, 0.5 * q, kStringD, 1),
-      Note(2 * q, 0.25 * q, kStringA), Note(2.25 * q, 0.25 * q, kStringA),
-      Note(3 * q, 2 * q, kStringE, 2), Note(5 * q, 2 * q, kStringE, 2),  Note(7 * q, q, kStringG)};
+  const std::vector<FingeredNote> notes = {Note(0, q, kStringG),
+                                           Note(q, 0.5 * q, kStringD, 1),
+                                           Note(1.5 * q, 0.5 * q, kStringD, 1),
+                                           Note(2 * q, 0.25 * q, kStringA),
+                                           Note(2.25 * q, 0.25 * q, kStringA),
+                                           Note(3 * q, 2 * q, kStringE, 2),
+                                           Note(5 * q, 2 * q, kStringE, 2),
+                                           Note(7 * q, q, kStringG)};
   const ViolinModel violin;
   const Bowing bowing = PlanBowing(violin, notes, BowOptions());
   ASSERT_EQ(bowing.strokes.size(), 6u);

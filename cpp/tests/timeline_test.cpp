@@ -1,9 +1,9 @@
 #include "violinhand/motion/timeline.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 namespace violinhand {
 namespace {
@@ -60,10 +60,9 @@ double ParabolaLengthBySimpson(double chord_m, double arc_height_m) {
 
 TEST(Timeline, OneNoteGoesThroughEveryStateOfFigure2) {
   const Timeline timeline = Build({Note(1.0, 0.5, kStringA, 4, 2)});
-  const std::vector<FingerState> expected = {FingerState::kIdle,  FingerState::kPreFly,
-                                             FingerState::kPush,  FingerState::kSound,
-                                             FingerState::kPull,  FingerState::kPostFly,
-                                             FingerState::kIdle};
+  const std::vector<FingerState> expected = {
+      FingerState::kIdle, FingerState::kPreFly,  FingerState::kPush, FingerState::kSound,
+      FingerState::kPull, FingerState::kPostFly, FingerState::kIdle};
   EXPECT_EQ(StateSequence(timeline, kMiddle), expected);
   for (int f : {kIndex, kRing, kLittle}) {
     EXPECT_EQ(StateSequence(timeline, f), std::vector<FingerState>{FingerState::kIdle});
@@ -101,7 +100,7 @@ TEST(Timeline, PreFlyStartsWhenJustEnoughTimeRemainsAtTopSpeed) {
   // Finger 1 on B4 (A string, 2 semitones), then on C#5 (4 semitones), a second apart: it
   // lifts, rests, and flies at the fingertip's top speed from where it rests to above C#5.
   TimelineOptions options;
-  options.post_fly_lift_m = 0.0;  // the flight then starts at the first stop's hover point
+  options.post_fly_lift_m = 0.0;    // the flight then starts at the first stop's hover point
   options.min_flight_time_s = 0.0;  // the top speed alone sets the start
   const HandModel hand = HandModel::Adult();
   const ViolinModel violin;
@@ -111,7 +110,8 @@ TEST(Timeline, PreFlyStartsWhenJustEnoughTimeRemainsAtTopSpeed) {
   const StopPoint cs5 = StopPointOf(violin, kStringA, 4);
   const glm::dvec3 from = b4.pad_target + options.hover_height_m * b4.surface_normal;
   const glm::dvec3 to = cs5.pad_target + options.hover_height_m * cs5.surface_normal;
-  const double length = ParabolaLengthBySimpson(glm::length(to - from), options.flight_arc_height_m);
+  const double length =
+      ParabolaLengthBySimpson(glm::length(to - from), options.flight_arc_height_m);
   const double flight_s = length / hand.fingertip_top_speed_mps;
   // About 32 mm from one hover point to the next, 6 mm bulge: some 35 ms at 1 m/s.
   EXPECT_NEAR(glm::length(to - from), 0.0317, 5e-4);
@@ -136,8 +136,9 @@ TEST(Timeline, PreFlyStartsWhenJustEnoughTimeRemainsAtTopSpeed) {
   }
   EXPECT_NEAR(largest_bulge, options.flight_arc_height_m, 1e-6);
   // With the default minimum a short flight takes 0.1 s, slower than the top speed.
-  const Timeline paced = BuildTimeline(
-      violin, hand, {Note(0.0, 0.5, kStringA, 2, 1), Note(1.5, 0.5, kStringA, 4, 1)}, TimelineOptions());
+  const Timeline paced =
+      BuildTimeline(violin, hand, {Note(0.0, 0.5, kStringA, 2, 1), Note(1.5, 0.5, kStringA, 4, 1)},
+                    TimelineOptions());
   const FingerSegment* slow = FindSegment(paced, kIndex, FingerState::kPreFly, 1);
   EXPECT_NEAR(slow->end_s - slow->start_s, TimelineOptions().min_flight_time_s, 1e-12);
   // The targets follow the path: the flight is a soft target.
@@ -180,10 +181,9 @@ TEST(Timeline, ARepeatedStopKeepsTheFingerDown) {
   std::vector<FingeredNote> notes;
   for (int i = 0; i < 4; ++i) notes.push_back(Note(i * 0.1, 0.1, kStringD, 5, 3));
   const Timeline timeline = Build(notes);
-  const std::vector<FingerState> expected = {FingerState::kIdle,  FingerState::kPreFly,
-                                             FingerState::kPush,  FingerState::kSound,
-                                             FingerState::kPull,  FingerState::kPostFly,
-                                             FingerState::kIdle};
+  const std::vector<FingerState> expected = {
+      FingerState::kIdle, FingerState::kPreFly,  FingerState::kPush, FingerState::kSound,
+      FingerState::kPull, FingerState::kPostFly, FingerState::kIdle};
   EXPECT_EQ(StateSequence(timeline, kRing), expected);
   const FingerSegment* sound = FindSegment(timeline, kRing, FingerState::kSound);
   EXPECT_DOUBLE_EQ(sound->start_s, 0.0);
@@ -253,10 +253,9 @@ TEST(Timeline, TheFingeringsHandFrameSetsTheHandPosition) {
 
 TEST(Timeline, DoubleStopsAndFifthsHoldTwoStopsAtOnce) {
   // A sixth (finger 1 on D, finger 3 on A), then a fifth with finger 2 across D and A.
-  const Timeline timeline = Build({Note(0.0, 0.5, kStringD, 2, 1, 1, 0),
-                                   Note(0.0, 0.5, kStringA, 5, 3, 1, 0),
-                                   Note(0.5, 0.5, kStringD, 4, 2, 1, 1),
-                                   Note(0.5, 0.5, kStringA, 4, 2, 1, 1)});
+  const Timeline timeline =
+      Build({Note(0.0, 0.5, kStringD, 2, 1, 1, 0), Note(0.0, 0.5, kStringA, 5, 3, 1, 0),
+             Note(0.5, 0.5, kStringD, 4, 2, 1, 1), Note(0.5, 0.5, kStringA, 4, 2, 1, 1)});
   const FrameTargets sixth = timeline.TargetsAt(0.25);
   EXPECT_EQ(sixth.state[kIndex], FingerState::kSound);
   EXPECT_EQ(sixth.state[kRing], FingerState::kSound);
@@ -266,8 +265,8 @@ TEST(Timeline, DoubleStopsAndFifthsHoldTwoStopsAtOnce) {
   EXPECT_EQ(fifth.state[kMiddle], FingerState::kSound);
   EXPECT_EQ(fifth.string[kMiddle], kStringD);
   const ViolinModel violin;
-  const glm::dvec3 between =
-      0.5 * (StopPointOf(violin, kStringD, 4).pad_target + StopPointOf(violin, kStringA, 4).pad_target);
+  const glm::dvec3 between = 0.5 * (StopPointOf(violin, kStringD, 4).pad_target +
+                                    StopPointOf(violin, kStringA, 4).pad_target);
   EXPECT_LT(glm::length(fifth.target[kMiddle] - between), 1e-12);
   EXPECT_EQ(FindSegment(timeline, kMiddle, FingerState::kSound, 1), nullptr);
 }
@@ -320,7 +319,8 @@ TEST(Timeline, AShiftMovesTheHandSmoothlyWithinItsTopSpeed) {
   EXPECT_LE(flight->start_s, shift.start_s + 1e-12);
   const FrameTargets landing = timeline.TargetsAt(2 * e);
   EXPECT_EQ(landing.state[kIndex], FingerState::kSound);
-  EXPECT_LT(glm::length(landing.target[kIndex] - StopPointOf(violin, kStringG, 4).pad_target), 1e-12);
+  EXPECT_LT(glm::length(landing.target[kIndex] - StopPointOf(violin, kStringG, 4).pad_target),
+            1e-12);
 }
 
 TEST(Timeline, FlightsStartFromTheRealFingertip) {
@@ -345,8 +345,8 @@ TEST(Timeline, FlightsStartFromTheRealFingertip) {
   Timeline early = Build({Note(1.0, 0.5, kStringA, 4, 2)});
   const FingerSegment* planned = FindSegment(early, kMiddle, FingerState::kPreFly);
   const glm::dvec3 far = planned->to + glm::dvec3(0.2, 0.0, 0.0);
-  const double needed_s =
-      FlightLength(far, planned->to, planned->arc_height_m) / HandModel::Adult().fingertip_top_speed_mps;
+  const double needed_s = FlightLength(far, planned->to, planned->arc_height_m) /
+                          HandModel::Adult().fingertip_top_speed_mps;
   EXPECT_GT(planned->start_s, planned->end_s - needed_s);
   EXPECT_FALSE(early.FollowFingertip(kMiddle, planned->end_s - needed_s - 0.01, far));
   EXPECT_TRUE(early.FollowFingertip(kMiddle, planned->end_s - needed_s + 1e-4, far));
@@ -363,8 +363,8 @@ std::vector<FingeredNote> PaperPieceOne() {
                             {1, 4, 1, 2}, {2, 9, 4, 2}, {1, 5, 1, 3}, {2, 10, 4, 3}};
   std::vector<FingeredNote> notes;
   for (int i = 0; i < 16; ++i) {
-    notes.push_back(Note(i * kEighthAt72, kEighthAt72, table[i][0], table[i][1], table[i][2],
-                         table[i][3]));
+    notes.push_back(
+        Note(i * kEighthAt72, kEighthAt72, table[i][0], table[i][1], table[i][2], table[i][3]));
   }
   return notes;
 }
@@ -393,7 +393,8 @@ TEST(Timeline, PaperPieceOneLandsEveryFingerOnItsStopAtItsOnset) {
       continue;
     }
     const int f = n.finger - 1;
-    const StopPoint stop = StopPointOf(violin, n.string, n.pitch_midi - violin.open_pitch_midi[n.string]);
+    const StopPoint stop =
+        StopPointOf(violin, n.string, n.pitch_midi - violin.open_pitch_midi[n.string]);
     EXPECT_EQ(at_onset.state[f], FingerState::kSound) << "note " << j;
     EXPECT_EQ(at_onset.note[f], static_cast<int>(j));
     EXPECT_LT(glm::length(at_onset.target[f] - stop.pad_target), 1e-12) << "note " << j;

@@ -8,9 +8,8 @@
 #pragma once
 
 #include <array>
-#include <vector>
-
 #include <glm/glm.hpp>
+#include <vector>
 
 #include "violinhand/motion/timeline.hpp"
 #include "violinhand/violin.hpp"
@@ -44,16 +43,16 @@ struct BowStroke {
   double from_position = 0.0;  ///< along the hair, 0 frog .. 1 tip
   double to_position = 0.0;
   BowDirection direction = BowDirection::kDown;
-  int first_note = 0;          ///< score notes first_note .. last_note
+  int first_note = 0;  ///< score notes first_note .. last_note
   int last_note = 0;
 };
 
 /// What the bow is doing at one moment.
 struct BowFrame {
-  double position = 0.0;      ///< where the hair touches the string, 0 frog .. 1 tip
-  double velocity_mps = 0.0;  ///< hair speed over the string, + toward the tip (down bow)
+  double position = 0.0;               ///< where the hair touches the string, 0 frog .. 1 tip
+  double velocity_mps = 0.0;           ///< hair speed over the string, + toward the tip (down bow)
   std::array<int, 2> strings{-1, -1};  ///< the bowed string(s), lower first, -1 padded
-  glm::dmat4 pose{1.0};       ///< violin frame <- bow frame
+  glm::dmat4 pose{1.0};                ///< violin frame <- bow frame
 };
 
 /// The bowing of a whole piece.

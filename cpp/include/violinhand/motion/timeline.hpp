@@ -7,9 +7,8 @@
 #pragma once
 
 #include <array>
-#include <vector>
-
 #include <glm/glm.hpp>
+#include <vector>
 
 #include "violinhand/hand.hpp"
 #include "violinhand/violin.hpp"
@@ -60,8 +59,8 @@ struct FingeredNote {
   /// The fingering's hand frame: semitones above the open string of the first finger's
   /// natural stop; -1 when the fingering does not say (the timeline then estimates it).
   int hand_frame = -1;
-  int chord = -1;    ///< group id of simultaneous notes, -1 for none
-  int slur = -1;     ///< slur id, -1 for none
+  int chord = -1;  ///< group id of simultaneous notes, -1 for none
+  int slur = -1;   ///< slur id, -1 for none
 };
 
 /// Settings of the timeline. Times in seconds, lengths in metres.
