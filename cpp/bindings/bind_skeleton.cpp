@@ -17,14 +17,17 @@ HandModel HandOrAdult(const std::optional<HandModel>& hand) {
 
 // Poses from the Performance's arrays; quaternions must be unit length (within 1e-6) and are
 // renormalised.
-std::vector<HandPose> PosesOf(const DoubleArray& wrist_position, const DoubleArray& wrist_orientation,
+std::vector<HandPose> PosesOf(const DoubleArray& wrist_position,
+                              const DoubleArray& wrist_orientation,
                               const DoubleArray& finger_angles, const DoubleArray& thumb_angles) {
   RequireShape(wrist_position, "wrist_position", {-1, 3}, "(N, 3)");
   const py::ssize_t n = wrist_position.shape(0);
-  RequireShape(wrist_orientation, "wrist_orientation", {n, 4}, "(N, 4) with N = len(wrist_position)");
+  RequireShape(wrist_orientation, "wrist_orientation", {n, 4},
+               "(N, 4) with N = len(wrist_position)");
   RequireShape(finger_angles, "finger_angles", {n, kFingerCount, kAnglesPerDigit},
                "(N, 4, 4) with N = len(wrist_position)");
-  RequireShape(thumb_angles, "thumb_angles", {n, kAnglesPerDigit}, "(N, 4) with N = len(wrist_position)");
+  RequireShape(thumb_angles, "thumb_angles", {n, kAnglesPerDigit},
+               "(N, 4) with N = len(wrist_position)");
   RequireFinite(wrist_position, "wrist_position");
   RequireFinite(wrist_orientation, "wrist_orientation");
   RequireFinite(finger_angles, "finger_angles");
@@ -105,7 +108,8 @@ void BindSkeleton(py::module_& m) {
         const std::vector<BoneSegment> segments = BoneSegments(HandOrAdult(hand));
         const py::ssize_t n = static_cast<py::ssize_t>(segments.size());
         IntArray joint({n});
-        DoubleArray start({n, py::ssize_t{3}}), end({n, py::ssize_t{3}}), radius({n, py::ssize_t{2}});
+        DoubleArray start({n, py::ssize_t{3}}), end({n, py::ssize_t{3}}),
+            radius({n, py::ssize_t{2}});
         std::vector<std::string> names;
         for (py::ssize_t i = 0; i < n; ++i) {
           const BoneSegment& s = segments[i];

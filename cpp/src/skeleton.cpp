@@ -1,7 +1,6 @@
 #include "violinhand/skeleton.hpp"
 
 #include <cmath>
-
 #include <glm/gtc/quaternion.hpp>
 
 namespace violinhand {
@@ -105,8 +104,8 @@ std::vector<BoneSegment> BoneSegments(const HandModel& hand) {
       radius[0] = s * kThumbCmcRadius;
       radius[1] = s * kThumbMcpRadius;
       radius[2] = s * kThumbIpRadius;
-      segments.push_back({0, "thenar", kThenarStartShare * digit.base_position,
-                          digit.base_position, s * kThenarRadius, s * kThumbCmcRadius});
+      segments.push_back({0, "thenar", kThenarStartShare * digit.base_position, digit.base_position,
+                          s * kThenarRadius, s * kThumbCmcRadius});
     } else {
       const double f = s * kFingerRadiusScale[d];
       radius[0] = f * kKnuckleRadius;
@@ -118,9 +117,9 @@ std::vector<BoneSegment> BoneSegments(const HandModel& hand) {
     radius[3] = digit.pad_radius_m;
     for (int k = 0; k < 3; ++k) {
       const char* bone = (d == kThumb ? kThumbBones : kFingerBones)[k];
-      segments.push_back({JointIndex(d, k), digit.name + "_" + bone,
-                          glm::dvec3(0.0), glm::dvec3(digit.segment_length_m[k], 0.0, 0.0),
-                          radius[k], radius[k + 1]});
+      segments.push_back({JointIndex(d, k), digit.name + "_" + bone, glm::dvec3(0.0),
+                          glm::dvec3(digit.segment_length_m[k], 0.0, 0.0), radius[k],
+                          radius[k + 1]});
     }
   }
   const DigitModel& index = hand.digits[kIndex];

@@ -1,24 +1,27 @@
 #include "violinhand/skeleton.hpp"
 
-#include <random>
+#include <gtest/gtest.h>
 
 #include <glm/gtc/quaternion.hpp>
-#include <gtest/gtest.h>
+#include <random>
 
 namespace violinhand {
 namespace {
 
 std::vector<HandPose> RandomPoses(const HandModel& hand, int count, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  const auto in = [&](const JointRange& r) { return r.min_rad + unit(rng) * (r.max_rad - r.min_rad); };
+  const auto in = [&](const JointRange& r) {
+    return r.min_rad + unit(rng) * (r.max_rad - r.min_rad);
+  };
   std::vector<HandPose> poses(count);
   for (HandPose& pose : poses) {
     pose.wrist.position = 0.1 * glm::dvec3(unit(rng), unit(rng), unit(rng));
-    pose.wrist.orientation =
-        glm::normalize(glm::dquat(unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5));
+    pose.wrist.orientation = glm::normalize(
+        glm::dquat(unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5));
     for (int d = 0; d < kDigitCount; ++d) {
       const DigitModel& digit = hand.digits[d];
-      pose.angles[d] = CoupledAngles(digit, {in(digit.flexion1), in(digit.abduction1), in(digit.flexion2)});
+      pose.angles[d] =
+          CoupledAngles(digit, {in(digit.flexion1), in(digit.abduction1), in(digit.flexion2)});
     }
   }
   return poses;
@@ -62,14 +65,16 @@ TEST(Skeleton, LocalTransformsComposeToForwardKinematics) {
       origin[j] = parents[j] < 0 ? offset : origin[parents[j]] + rotation[parents[j]] * offset;
       EXPECT_LT(glm::length(origin[j] - data.joint_world[j].translation), 1e-12);
       const double* m = &frames.skeleton_transform[k * 16];
-      for (int c = 0; c < 3; ++c) EXPECT_NEAR(m[c * 4 + 3], data.joint_world[j].translation[c], 1e-15);
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(m[c * 4 + 3], data.joint_world[j].translation[c], 1e-15);
       const glm::dmat3 r = glm::mat3_cast(rotation[j]);
       for (int row = 0; row < 3; ++row) {
         for (int col = 0; col < 3; ++col) EXPECT_NEAR(m[row * 4 + col], r[col][row], 1e-12);
       }
       if (f > 0) {
         const double* previous = &frames.local_rotation[(k - kJointCount) * 4];
-        EXPECT_GE(previous[0] * q[0] + previous[1] * q[1] + previous[2] * q[2] + previous[3] * q[3], 0.0);
+        EXPECT_GE(previous[0] * q[0] + previous[1] * q[1] + previous[2] * q[2] + previous[3] * q[3],
+                  0.0);
       }
     }
     for (int d = 0; d < kDigitCount; ++d) {
