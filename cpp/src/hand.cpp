@@ -177,53 +177,46 @@ glm::dvec3 DigitPadInBase(const DigitModel& digit, const std::array<double, 3>& 
 
 void ForwardKinematics(const HandModel& hand, const HandPose& pose, HandData& data) {
   const glm::dmat3 wrist_rotation = glm::mat3_cast(pose.wrist.orientation);
-  data.joint_local[0] = {wrist_rotation, pose.wrist.position};
-  data.joint_world[0] = data.joint_local[0];
+  data.joint_world[0] = {wrist_rotation, pose.wrist.position};
   for (int d = 0; d < kDigitCount; ++d) {
     const DigitModel& digit = hand.digits[d];
     const auto& q = pose.angles[d];
     internal::PlanarDigit<double> c;
     internal::EvaluatePlanarDigit(digit, q[0], q[1], q[2], q[3], c);
-    // The abducted base frame, relative to the hand and in the violin frame; its +X and +Z
-    // span the digit's plane.
-    const auto abduct = [&](const glm::dmat3& m) {  // m Rz(abduction)
-      return glm::dmat3(c.cos_abduction * m[0] + c.sin_abduction * m[1],
-                        c.cos_abduction * m[1] - c.sin_abduction * m[0], m[2]);
-    };
-    const glm::dmat3 base = glm::mat3_cast(digit.base_orientation);
-    const glm::dmat3 abducted_local = abduct(base);
-    const glm::dmat3 abducted = abduct(wrist_rotation * base);
+    // The abducted base frame in the violin frame, m Rz(abduction); its +X and +Z span the
+    // digit's plane.
+    const glm::dmat3 m = wrist_rotation * glm::mat3_cast(digit.base_orientation);
+    const glm::dmat3 abducted(c.cos_abduction * m[0] + c.sin_abduction * m[1],
+                              c.cos_abduction * m[1] - c.sin_abduction * m[0], m[2]);
     const glm::dvec3 origin = pose.wrist.position + wrist_rotation * digit.base_position;
-    // Joint frame k: Ry(phi_k) after the abducted frame, origin at its in-plane point.
-    const auto frame = [&](const glm::dmat3& m, double cos_phi, double sin_phi) {
-      return glm::dmat3(cos_phi * m[0] - sin_phi * m[2], m[1], sin_phi * m[0] + cos_phi * m[2]);
-    };
     for (int k = 0; k < kJointsPerDigit; ++k) {
-      const int j = JointIndex(d, k);
-      // The tip keeps the distal frame (joint 2); its origin is the pad point.
+      // Joint frame k: Ry(phi_k) after the abducted frame, origin at its in-plane point. The
+      // tip keeps the distal frame (joint 2); its origin is the pad point.
       const int f = k < 3 ? k : 2;
       const double u = k == 0 ? 0.0 : (k < 3 ? c.u[k - 1] : c.pad_u);
       const double w = k == 0 ? 0.0 : (k < 3 ? c.w[k - 1] : c.pad_w);
-      data.joint_world[j] = {frame(abducted, c.cos_phi[f], c.sin_phi[f]),
-                             origin + u * abducted[0] + w * abducted[2]};
-      if (k == 0) {
-        data.joint_local[j] = {frame(abducted_local, c.cos_phi[0], c.sin_phi[0]),
-                               digit.base_position};
-      } else if (k < 3) {
-        // Ry(phi_k - phi_(k-1)) = Ry(q_k), its translation the previous segment along +X.
-        const double cos_q = c.cos_phi[k] * c.cos_phi[k - 1] + c.sin_phi[k] * c.sin_phi[k - 1];
-        const double sin_q = c.sin_phi[k] * c.cos_phi[k - 1] - c.cos_phi[k] * c.sin_phi[k - 1];
-        data.joint_local[j] = {frame(glm::dmat3(1.0), cos_q, sin_q),
-                               glm::dvec3(digit.segment_length_m[k - 1], 0.0, 0.0)};
-      } else {
-        data.joint_local[j] = {glm::dmat3(1.0),
-                               glm::dvec3(digit.segment_length_m[2] + digit.pad_radius_m * c.sin_pad,
-                                          0.0, -digit.pad_radius_m * c.cos_pad)};
-      }
+      const double cos_phi = c.cos_phi[f], sin_phi = c.sin_phi[f];
+      data.joint_world[JointIndex(d, k)] = {
+          glm::dmat3(cos_phi * abducted[0] - sin_phi * abducted[2], abducted[1],
+                     sin_phi * abducted[0] + cos_phi * abducted[2]),
+          origin + u * abducted[0] + w * abducted[2]};
     }
     data.pad_point[d] = data.joint_world[JointIndex(d, 3)].translation;
     data.pad_normal[d] = c.normal_u * abducted[0] + c.normal_w * abducted[2];
   }
+}
+
+RigidTransform LocalJointTransform(const HandData& data, int joint) {
+  if (joint < 0 || joint >= kJointCount) {
+    throw std::out_of_range("joint must be 0 .. " + std::to_string(kJointCount - 1) + ", got " +
+                            std::to_string(joint));
+  }
+  static const std::array<int, kJointCount> parents = JointParents();
+  const RigidTransform& world = data.joint_world[joint];
+  if (parents[joint] < 0) return world;
+  const RigidTransform& parent = data.joint_world[parents[joint]];
+  const glm::dmat3 to_parent = glm::transpose(parent.rotation);
+  return {to_parent * world.rotation, to_parent * (world.translation - parent.translation)};
 }
 
 void ForwardKinematicsBatch(const HandModel& hand, const std::vector<HandPose>& poses,

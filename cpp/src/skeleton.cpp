@@ -67,7 +67,7 @@ void SkeletonFramesOf(const HandModel& hand, const std::vector<HandPose>& poses,
     ForwardKinematics(hand, poses[f], data);
     for (int j = 0; j < kJointCount; ++j) {
       const size_t k = f * kJointCount + j;
-      const RigidTransform& local = data.joint_local[j];
+      const RigidTransform local = LocalJointTransform(data, j);
       for (int c = 0; c < 3; ++c) frames.local_translation[k * 3 + c] = local.translation[c];
       glm::dquat q = glm::normalize(glm::quat_cast(local.rotation));
       if (f > 0) {

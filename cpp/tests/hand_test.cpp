@@ -155,20 +155,38 @@ TEST(Hand, SkeletonNamesAndParents) {
   EXPECT_EQ(parents[JointIndex(kRing, 3)], JointIndex(kRing, 2));
 }
 
-TEST(Hand, LocalTransformsComposeToWorld) {
+TEST(Hand, LocalTransformsAreTheJointsOwnMotions) {
+  // Each joint's frame relative to its parent: the anatomy's fixed offset and the joint's own
+  // rotation, built here from glm's axis-angle rotations.
   const HandModel hand = HandModel::Adult();
   std::mt19937_64 rng(3);
+  const HandPose pose = RandomPose(hand, rng);
   HandData data;
-  ForwardKinematics(hand, RandomPose(hand, rng), data);
-  const auto parents = JointParents();
-  for (int j = 1; j < kJointCount; ++j) {
-    const RigidTransform& p = data.joint_world[parents[j]];
-    const RigidTransform& l = data.joint_local[j];
-    const glm::dvec3 t = p.rotation * l.translation + p.translation;
-    EXPECT_NEAR(glm::distance(t, data.joint_world[j].translation), 0.0, 1e-12);
-    const glm::dmat3 r = p.rotation * l.rotation;
-    for (int col = 0; col < 3; ++col) EXPECT_NEAR(glm::distance(r[col], data.joint_world[j].rotation[col]), 0.0, 1e-12);
+  ForwardKinematics(hand, pose, data);
+  const auto axis_angle = [](double angle, const glm::dvec3& axis) {
+    return glm::mat3_cast(glm::angleAxis(angle, axis));
+  };
+  const auto expect_near = [](const RigidTransform& got, const glm::dmat3& rotation,
+                              const glm::dvec3& translation) {
+    EXPECT_NEAR(glm::distance(got.translation, translation), 0.0, 1e-12);
+    for (int col = 0; col < 3; ++col) EXPECT_NEAR(glm::distance(got.rotation[col], rotation[col]), 0.0, 1e-12);
+  };
+  const glm::dvec3 y(0, 1, 0), z(0, 0, 1);
+  expect_near(LocalJointTransform(data, 0), glm::mat3_cast(pose.wrist.orientation), pose.wrist.position);
+  for (int d = 0; d < kDigitCount; ++d) {
+    const DigitModel& digit = hand.digits[d];
+    const auto& q = pose.angles[d];
+    const auto& len = digit.segment_length_m;
+    expect_near(LocalJointTransform(data, JointIndex(d, 0)),
+                glm::mat3_cast(digit.base_orientation) * axis_angle(q[1], z) * axis_angle(q[0], y),
+                digit.base_position);
+    expect_near(LocalJointTransform(data, JointIndex(d, 1)), axis_angle(q[2], y), {len[0], 0, 0});
+    expect_near(LocalJointTransform(data, JointIndex(d, 2)), axis_angle(q[3], y), {len[1], 0, 0});
+    expect_near(LocalJointTransform(data, JointIndex(d, 3)), glm::dmat3(1.0),
+                {len[2] + digit.pad_radius_m * std::sin(digit.pad_angle_rad), 0,
+                 -digit.pad_radius_m * std::cos(digit.pad_angle_rad)});
   }
+  EXPECT_THROW(LocalJointTransform(data, kJointCount), std::out_of_range);
 }
 
 TEST(Hand, BatchEqualsSinglePoses) {

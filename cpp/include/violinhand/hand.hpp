@@ -94,9 +94,9 @@ struct RigidTransform {
 
 /// Workspace and results of forward kinematics, reusable across calls without allocation.
 struct HandData {
-  /// Per joint, its frame in the violin frame (world) and relative to its parent (local).
+  /// Per joint, its frame in the violin frame (LocalJointTransform gives it relative to its
+  /// parent).
   std::array<RigidTransform, kJointCount> joint_world;
-  std::array<RigidTransform, kJointCount> joint_local;
   /// Per digit, the pad point (violin frame, metres) and the pad's outward unit normal.
   std::array<glm::dvec3, kDigitCount> pad_point;
   std::array<glm::dvec3, kDigitCount> pad_normal;
@@ -125,6 +125,10 @@ std::array<double, 3> RelaxedAngles(const DigitModel& digit);
 
 /// Forward kinematics of the whole hand: fills `data` for `pose`.
 void ForwardKinematics(const HandModel& hand, const HandPose& pose, HandData& data);
+
+/// Frame of `joint` relative to its parent's (the wrist's: relative to the violin frame),
+/// derived from a forward kinematics result. Throws std::out_of_range for a bad index.
+RigidTransform LocalJointTransform(const HandData& data, int joint);
 
 /// Pad point of one digit in its base frame (no wrist), for angles in the free order. Used by
 /// IK and by the fingering model's reach estimates.
