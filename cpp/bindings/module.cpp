@@ -14,4 +14,5 @@ PYBIND11_MODULE(_core, m) {
   violinhand::bindings::BindSkeleton(m);
   violinhand::bindings::BindFingering(m);
   violinhand::bindings::BindPowell(m);
+  violinhand::bindings::BindWrist(m);
 }

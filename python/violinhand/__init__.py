@@ -1,7 +1,10 @@
 """violinhand: a musical score in; a violinist's left hand and bow playing it out, as USD."""
 
 from violinhand._core import (
+    G_TERM_NAMES,
     Digit,
+    FrameSolution,
+    FrameSolver,
     Hand,
     HandKinematics,
     IkBatchResult,
@@ -16,6 +19,8 @@ from violinhand._core import (
     PowellStatus,
     StopPoint,
     Violin,
+    WristObjective,
+    WristOptions,
     __version__,
     minimize_powell,
 )
@@ -23,7 +28,10 @@ from violinhand.mlp_io import load_networks, save_networks
 from violinhand.score import Score, load_score
 
 __all__ = [
+    "G_TERM_NAMES",
     "Digit",
+    "FrameSolution",
+    "FrameSolver",
     "Hand",
     "HandKinematics",
     "IkBatchResult",
@@ -39,6 +47,8 @@ __all__ = [
     "Score",
     "StopPoint",
     "Violin",
+    "WristObjective",
+    "WristOptions",
     "__version__",
     "load_networks",
     "load_score",

@@ -1,0 +1,205 @@
+// FrameSolver: one frame of the optimisation mode (wrist by Powell, then the fingers), and
+// the same completion for a wrist from elsewhere.
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "violinhand/motion/wrist.hpp"
+
+namespace violinhand {
+namespace {
+
+bool Finite(const glm::dvec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+
+}  // namespace
+
+FrameSolver::FrameSolver(const HandModel& hand, const ViolinModel& violin,
+                         const WristOptions& options)
+    : hand_(hand), violin_(violin), options_(options) {
+  hand_.Validate();
+  violin_.Validate();
+  options_.Validate();
+  reference_orientation_ = ReferenceOrientation(options_);
+  for (int s = 0; s < kStringCount; ++s) {
+    StringLine& line = strings_[s];
+    line.origin = StringPoint(violin_, s, 0.0);
+    const glm::dvec3 bridge = StringPoint(violin_, s, violin_.string_length_m);
+    line.length = glm::length(bridge - line.origin);
+    line.direction = (bridge - line.origin) / line.length;
+    line.radius = 0.5 * violin_.string_diameter_m[s];
+  }
+  wrist_powell_ = options_.powell;
+  wrist_powell_.lower.resize(kWristParameterCount);
+  wrist_powell_.upper.resize(kWristParameterCount);
+  wrist_workspace_.Resize(kWristParameterCount);
+  for (int f = 0; f < kFingerCount; ++f) {
+    const DigitModel& d = hand_.digits[f];
+    PowellOptions& p = passive_powell_[f];
+    p = options_.passive.powell;
+    p.lower = Eigen::Vector3d(d.flexion1.min_rad, d.abduction1.min_rad, d.flexion2.min_rad);
+    p.upper = Eigen::Vector3d(d.flexion1.max_rad, d.abduction1.max_rad, d.flexion2.max_rad);
+  }
+  passive_workspace_.Resize(kFreeAnglesPerDigit);
+  passive_x_.resize(kFreeAnglesPerDigit);
+}
+
+void FrameSolver::Reset() { velocity_.fill(0.0); }
+
+void FrameSolver::BeginFrame(const FrameTargets& targets, const HandPose& previous, double dt_s) {
+  if (!(dt_s > 0.0) || !std::isfinite(dt_s)) {
+    throw std::invalid_argument("dt_s must be a positive frame interval in seconds, got " +
+                                std::to_string(dt_s));
+  }
+  for (int f = 0; f < kFingerCount; ++f) {
+    if (IsActive(targets.state[f]) && !Finite(targets.target[f])) {
+      throw std::invalid_argument("target[" + std::to_string(f) +
+                                  "] of an active finger must be finite");
+    }
+    if (targets.pad_constrained[f] &&
+        (targets.string[f] < 0 || targets.string[f] >= kStringCount)) {
+      throw std::invalid_argument("string[" + std::to_string(f) +
+                                  "] of a constrained finger must be 0 (G) .. 3 (E), got " +
+                                  std::to_string(targets.string[f]));
+    }
+    if (targets.pad_constrained[f] && !IsActive(targets.state[f])) {
+      throw std::invalid_argument("finger " + std::to_string(f) +
+                                  " is pad_constrained but idle: a constrained pad needs a state");
+    }
+  }
+  reference_ = ReferenceWrist(hand_, violin_, options_, targets.hand_position_x_m);
+  targets_ = targets;
+  previous_ = previous;
+  dt_s_ = dt_s;
+  evaluations_ = 0;
+  for (int f = 0; f < kFingerCount; ++f) {
+    ik_start_[f] = {previous.angles[f][0], previous.angles[f][1], previous.angles[f][2]};
+    residual_m_[f] = 0.0;
+    ik_summary_[f] = IkSummary();
+  }
+  pose_.angles[kThumb] = previous.angles[kThumb];
+  // The passive fingers G sees: one spring step toward their hover at the previous wrist.
+  StepPassive(previous.wrist, false);
+}
+
+PowellSummary FrameSolver::MinimizeWrist(WristParameters& p) {
+  const double box_p = options_.wrist_box_position_m, box_r = options_.wrist_box_rotation_rad;
+  for (int i = 0; i < 3; ++i) {
+    wrist_powell_.lower[i] = reference_.position[i] - box_p;
+    wrist_powell_.upper[i] = reference_.position[i] + box_p;
+    wrist_powell_.lower[3 + i] = -box_r;
+    wrist_powell_.upper[3 + i] = box_r;
+  }
+  for (int i = 0; i < kWristParameterCount; ++i) {
+    p[i] = std::clamp(p[i], wrist_powell_.lower[i], wrist_powell_.upper[i]);
+  }
+  return MinimizePowell([this](const Eigen::VectorXd& x) { return EvaluateG(x); }, p,
+                        wrist_powell_, wrist_workspace_);
+}
+
+FrameSolution FrameSolver::Solve(const FrameTargets& targets, const HandPose& previous,
+                                 double dt_s) {
+  BeginFrame(targets, previous, dt_s);
+  WristParameters p = ToWristParameters(options_, previous.wrist);
+  const PowellSummary summary = MinimizeWrist(p);
+  return Complete(FromWristParameters(options_, p), summary);
+}
+
+FrameSolution FrameSolver::SolveWithWrist(const FrameTargets& targets, const HandPose& previous,
+                                          double dt_s, const WristState& wrist) {
+  if (!Finite(wrist.position) || !std::isfinite(glm::length(wrist.orientation)) ||
+      glm::length(wrist.orientation) < 0.5) {
+    throw std::invalid_argument("wrist must have a finite position and a unit orientation");
+  }
+  BeginFrame(targets, previous, dt_s);
+  WristState unit = wrist;
+  unit.orientation = glm::normalize(wrist.orientation);
+  return Complete(unit, PowellSummary());
+}
+
+FrameSolution FrameSolver::Complete(const WristState& wrist, const PowellSummary& summary) {
+  FrameSolution out;
+  out.wrist_summary = summary;
+  PoseFingers(wrist);
+  StepPassive(wrist, true);
+  for (int f = 0; f < kFingerCount; ++f) {
+    if (!IsActive(targets_.state[f])) pose_.angles[f] = CoupledAngles(hand_.digits[f], passive_[f]);
+  }
+  ForwardKinematics(hand_, pose_, data_);
+  for (int f = 0; f < kFingerCount; ++f) {
+    if (IsActive(targets_.state[f]) || PassiveCollision(f) <= 0.0) continue;
+    evaluations_ += OptimisePassive(f);
+    ++out.passive_optimised;
+  }
+  ForwardKinematics(hand_, pose_, data_);
+  Terms(wrist, out.g_terms);
+  for (double t : out.g_terms) out.g += t;
+
+  // An active finger leaves with its actual angular velocity, which its spring inherits
+  // once it turns passive.
+  for (int f = 0; f < kFingerCount; ++f) {
+    if (!IsActive(targets_.state[f])) continue;
+    for (int k = 0; k < kFreeAnglesPerDigit; ++k) {
+      velocity_[f * kFreeAnglesPerDigit + k] =
+          (pose_.angles[f][k] - previous_.angles[f][k]) / dt_s_;
+    }
+  }
+
+  // Feasibility: a constrained pad off its target, or a penetration no pose avoided.
+  const double depth = options_.feasible_penetration_m;
+  const auto infeasible = [&](int f) {
+    if (out.feasible) {
+      out.feasible = false;
+      out.infeasible_finger = f;
+    }
+  };
+  for (int f = 0; f < kFingerCount; ++f) {
+    if (targets_.pad_constrained[f] && residual_m_[f] > options_.feasible_residual_m) infeasible(f);
+  }
+  for (int f = 0; f < kFingerCount; ++f) {
+    for (int k = 0; k <= 2; ++k) {
+      const glm::dvec3& joint = data_.joint_world[JointIndex(f, k)].translation;
+      if (InstrumentClearance(joint, options_.finger_radius_m) < -depth) infeasible(f);
+    }
+    if (!IsActive(targets_.state[f])) {
+      const double r = hand_.digits[f].pad_radius_m;
+      if (InstrumentClearance(data_.pad_point[f] - r * data_.pad_normal[f], r) < -depth) {
+        infeasible(f);
+      }
+    }
+    // Two constrained fingers on neighbouring stops may press together (high on the
+    // fingerboard a semitone is narrower than a finger): only a passive finger must keep out.
+    const bool both_constrained = f + 1 < kFingerCount && targets_.pad_constrained[f] &&
+                                  targets_.pad_constrained[f + 1];
+    if (f + 1 < kFingerCount && !both_constrained &&
+        FingerFingerViolation(f, f + 1, 2.0 * options_.finger_radius_m - depth) > 0.0) {
+      infeasible(IsActive(targets_.state[f]) ? f + 1 : f);
+    }
+  }
+
+  out.pose = pose_;
+  out.ik = ik_summary_;
+  for (int f = 0; f < kFingerCount; ++f) out.pad_point[f] = data_.pad_point[f];
+  out.evaluations = evaluations_;
+  return out;
+}
+
+HandPose FrameSolver::RestPose(double hand_position_x_m) {
+  HandPose pose;
+  pose.wrist = ReferenceWrist(hand_, violin_, options_, hand_position_x_m);
+  targets_ = FrameTargets();
+  targets_.hand_position_x_m = hand_position_x_m;
+  targets_.string.fill(-1);
+  for (int d = 0; d < kDigitCount; ++d) {
+    previous_.angles[d] = CoupledAngles(hand_.digits[d], RelaxedAngles(hand_.digits[d]));
+  }
+  pose.angles[kThumb] = previous_.angles[kThumb];
+  for (int f = 0; f < kFingerCount; ++f) {
+    pose.angles[f] = CoupledAngles(hand_.digits[f], HoverAngles(pose.wrist, f));
+  }
+  return pose;
+}
+
+}  // namespace violinhand

@@ -1,0 +1,379 @@
+// The evaluation function G of the wrist optimisation (paper section 5), its options, the
+// reference playing pose and the wrist parametrisation.
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "violinhand/motion/wrist.hpp"
+#include "wrist_geometry.hpp"
+
+namespace violinhand {
+namespace {
+
+void Require(bool ok, const char* owner, const char* field, double value, const char* expected) {
+  if (!ok) {
+    throw std::invalid_argument(std::string(owner) + "." + field + " must be " + expected +
+                                ", got " + std::to_string(value));
+  }
+}
+
+double Positive(double v) { return v > 0.0 ? v : 0.0; }
+
+// Whole, whole, half step: the semitones of fingers 1-4 above the index in one position.
+constexpr double kFingerSemitoneOffset[kFingerCount] = {0.0, 2.0, 4.0, 5.0};
+
+}  // namespace
+
+namespace internal {
+
+double SegmentDistance(const glm::dvec3& p0, const glm::dvec3& p1, const glm::dvec3& q0,
+                       const glm::dvec3& q1) {
+  const glm::dvec3 d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  const double a = glm::dot(d1, d1), e = glm::dot(d2, d2), f = glm::dot(d2, r);
+  constexpr double kTiny = 1e-24;  // squared metres: a segment shorter than 1e-12 m is a point
+  double s = 0.0, t = 0.0;
+  if (a <= kTiny && e <= kTiny) return glm::length(r);
+  if (a <= kTiny) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = glm::dot(d1, r);
+    if (e <= kTiny) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = glm::dot(d1, d2);
+      const double denominator = a * e - b * b;
+      s = denominator > 0.0 ? std::clamp((b * f - c * e) / denominator, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0.0) {
+        t = 0.0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1.0) {
+        t = 1.0;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  return glm::length((p0 + s * d1) - (q0 + t * d2));
+}
+
+}  // namespace internal
+
+IkOptions WristOptions::DefaultIk() {
+  IkOptions ik;
+  // 0.1 micrometre: a thousandth of G's residual scale, so an exact pad adds nothing to G.
+  ik.tolerance_m = 1e-7;
+  // A warm start from the previous frame converges in 2-4 steps; 20 bounds an unreachable
+  // trial point of a line search, which only needs the closest pose roughly.
+  ik.max_iterations = 20;
+  // No restarts from the corners of the box: the wrist search wants the pose continuous in
+  // the wrist (the local solution from the previous frame), and a trial point out of reach
+  // only needs its closest pose roughly.
+  ik.restart_when_stationary = false;
+  return ik;
+}
+
+PowellOptions WristOptions::DefaultPowell() {
+  PowellOptions powell;
+  powell.scale.resize(kWristParameterCount);
+  // The shift scales: 1 cm and 0.1 rad are the wrist's typical frame-to-frame change.
+  powell.scale << 0.01, 0.01, 0.01, 0.1, 0.1, 0.1;
+  // First steps of 2 mm and 0.02 rad: a warm-started wrist moves that much between frames.
+  powell.initial_step = 0.2;
+  // G is about 1 at a typical optimum; 1e-6 of it is far below what any term resolves.
+  powell.ftol = 1e-6;
+  powell.ftol_absolute = 1e-9;
+  // 10 micrometres and 1e-4 rad: a fiftieth of the feasibility tolerance on a pad.
+  powell.xtol = 1e-3;
+  powell.line_tolerance = 1e-2;
+  powell.max_iterations = 40;
+  powell.max_evaluations = 3000;
+  return powell;
+}
+
+PowellOptions PassiveFingerOptions::DefaultPowell() {
+  PowellOptions powell;
+  powell.scale = Eigen::Vector3d::Constant(0.1);  // radians: a tenth of a joint's range
+  powell.initial_step = 0.5;
+  powell.ftol = 1e-6;
+  powell.ftol_absolute = 1e-9;
+  powell.xtol = 1e-3;
+  powell.line_tolerance = 1e-2;
+  powell.max_iterations = 20;
+  powell.max_evaluations = 500;
+  return powell;
+}
+
+void PassiveFingerOptions::Validate() const {
+  const char* o = "PassiveFingerOptions";
+  Require(natural_frequency_hz > 0.0 && std::isfinite(natural_frequency_hz), o,
+          "natural_frequency_hz", natural_frequency_hz, "> 0");
+  Require(damping_ratio >= 1.0 && std::isfinite(damping_ratio), o, "damping_ratio",
+          damping_ratio, ">= 1 (no overshoot)");
+  Require(hover_height_m >= 0.0 && std::isfinite(hover_height_m), o, "hover_height_m",
+          hover_height_m, ">= 0");
+  Require(deviation_weight >= 0.0, o, "deviation_weight", deviation_weight, ">= 0");
+  Require(deviation_scale_rad > 0.0, o, "deviation_scale_rad", deviation_scale_rad, "> 0");
+}
+
+void WristOptions::Validate() const {
+  const char* o = "WristOptions";
+  const std::pair<const char*, double> weights[] = {
+      {"weight_wrist_shift", weight_wrist_shift},   {"weight_wrist_rest", weight_wrist_rest},
+      {"weight_finger_crossing", weight_finger_crossing},
+      {"weight_friction_cone", weight_friction_cone}, {"weight_collision", weight_collision},
+      {"weight_joint_limits", weight_joint_limits}, {"weight_spread", weight_spread},
+      {"weight_ik_residual", weight_ik_residual}};
+  Require(flight_residual_ratio >= 0.0 && flight_residual_ratio <= 1.0, o,
+          "flight_residual_ratio", flight_residual_ratio, "in [0, 1]");
+  for (const auto& [name, value] : weights) {
+    Require(value >= 0.0 && std::isfinite(value), o, name, value, ">= 0 and finite");
+  }
+  const std::pair<const char*, double> scales[] = {
+      {"shift_along_scale_m", shift_along_scale_m},
+      {"shift_across_scale_m", shift_across_scale_m},
+      {"shift_rotation_scale_rad", shift_rotation_scale_rad},
+      {"rest_position_scale_m", rest_position_scale_m},
+      {"rest_rotation_scale_rad", rest_rotation_scale_rad},
+      {"crossing_scale_m", crossing_scale_m},
+      {"friction_scale_rad", friction_scale_rad},
+      {"tip_clearance_m", tip_clearance_m},
+      {"joint_clearance_m", joint_clearance_m},
+      {"finger_radius_m", finger_radius_m},
+      {"joint_limit_margin_rad", joint_limit_margin_rad},
+      {"ik_residual_scale_m", ik_residual_scale_m},
+      {"feasible_residual_m", feasible_residual_m},
+      {"feasible_penetration_m", feasible_penetration_m},
+      {"wrist_box_position_m", wrist_box_position_m},
+      {"wrist_box_rotation_rad", wrist_box_rotation_rad}};
+  for (const auto& [name, value] : scales) {
+    Require(value > 0.0 && std::isfinite(value), o, name, value, "> 0 and finite");
+  }
+  Require(friction_cone_half_angle_rad > 0.0 && friction_cone_half_angle_rad < M_PI / 2, o,
+          "friction_cone_half_angle_rad", friction_cone_half_angle_rad, "in (0, pi/2)");
+  Require(std::abs(reference_tilt_rad) < M_PI / 2, o, "reference_tilt_rad", reference_tilt_rad,
+          "in (-pi/2, pi/2)");
+  for (double a : reference_angles) {
+    Require(std::isfinite(a), o, "reference_angles", a, "finite");
+  }
+  Require(powell.scale.size() == kWristParameterCount, o, "powell.scale.size()",
+          static_cast<double>(powell.scale.size()), "6");
+  Require(passive.powell.scale.size() == kFreeAnglesPerDigit, o, "passive.powell.scale.size()",
+          static_cast<double>(passive.powell.scale.size()), "3");
+  ik.Validate();
+  passive.Validate();
+}
+
+glm::dquat ReferenceOrientation(const WristOptions& options) {
+  const double c = std::cos(options.reference_tilt_rad);
+  const double s = std::sin(options.reference_tilt_rad);
+  const glm::dmat3 rotation(glm::dvec3(0.0, s, c), glm::dvec3(1.0, 0.0, 0.0),
+                            glm::dvec3(0.0, c, -s));
+  return glm::normalize(glm::quat_cast(rotation));
+}
+
+double FingerStopX(const ViolinModel& violin, double hand_position_x_m, int finger) {
+  if (finger < 0 || finger >= kFingerCount) {
+    throw std::out_of_range("finger must be 0 (index) .. 3 (little), got " +
+                            std::to_string(finger));
+  }
+  const double index_semitones = SemitonesAt(violin, hand_position_x_m);
+  return StopDistance(violin, index_semitones + kFingerSemitoneOffset[finger]);
+}
+
+WristState ReferenceWrist(const HandModel& hand, const ViolinModel& violin,
+                          const WristOptions& options, double hand_position_x_m) {
+  if (!std::isfinite(hand_position_x_m) || hand_position_x_m < 0.0 ||
+      hand_position_x_m >= violin.fingerboard_length_m) {
+    throw std::invalid_argument("hand_position_x_m must lie on the fingerboard, in [0, " +
+                                std::to_string(violin.fingerboard_length_m) + ") m, got " +
+                                std::to_string(hand_position_x_m));
+  }
+  const DigitModel& middle = hand.digits[kMiddle];
+  const glm::dvec3 pad_in_hand =
+      middle.base_position + middle.base_orientation * DigitPadInBase(middle, options.reference_angles);
+  // Midway between the D and A strings (y = 0), pressed onto the fingerboard's crown.
+  const double x = FingerStopX(violin, hand_position_x_m, kMiddle);
+  const double pressed_height =
+      0.5 * (violin.string_diameter_m[kStringD] + violin.string_diameter_m[kStringA]);
+  const glm::dvec3 target(x, 0.0, FingerboardSurfaceHeight(violin, 0.0) + pressed_height);
+  WristState wrist;
+  wrist.orientation = ReferenceOrientation(options);
+  wrist.position = target - wrist.orientation * pad_in_hand;
+  return wrist;
+}
+
+WristParameters ToWristParameters(const WristOptions& options, const WristState& wrist) {
+  const glm::dvec3 v = RotationVectorFrom(ReferenceOrientation(options), wrist.orientation);
+  WristParameters p;
+  p << wrist.position.x, wrist.position.y, wrist.position.z, v.x, v.y, v.z;
+  return p;
+}
+
+WristState FromWristParameters(const WristOptions& options, const WristParameters& p) {
+  WristState wrist;
+  wrist.position = glm::dvec3(p[0], p[1], p[2]);
+  wrist.orientation = OrientationFrom(ReferenceOrientation(options), glm::dvec3(p[3], p[4], p[5]));
+  return wrist;
+}
+
+// ---- G's parts, measured on pose_ and data_ of the solver ----
+
+double FrameSolver::InstrumentClearance(const glm::dvec3& centre, double radius) const {
+  double distance = SignedDistanceToInstrument(violin_, centre);
+  for (const StringLine& s : strings_) {
+    const double t = std::clamp(glm::dot(centre - s.origin, s.direction), 0.0, s.length);
+    distance = std::min(distance, glm::length(centre - (s.origin + t * s.direction)) - s.radius);
+  }
+  return distance - radius;
+}
+
+namespace {
+
+glm::dvec3 TipCentre(const HandModel& hand, const HandData& data, int finger) {
+  return data.pad_point[finger] - hand.digits[finger].pad_radius_m * data.pad_normal[finger];
+}
+
+}  // namespace
+
+double FrameSolver::CollisionViolation(int finger) const {
+  const WristOptions& o = options_;
+  double sum = 0.0;
+  for (int k = 0; k <= 2; ++k) {  // MCP (the knuckle: the palm's edge), PIP and DIP
+    const glm::dvec3& joint = data_.joint_world[JointIndex(finger, k)].translation;
+    const double v = Positive(o.joint_clearance_m - InstrumentClearance(joint, o.finger_radius_m));
+    sum += (v / o.joint_clearance_m) * (v / o.joint_clearance_m);
+  }
+  if (!IsActive(targets_.state[finger])) {
+    const double d = InstrumentClearance(TipCentre(hand_, data_, finger),
+                                         hand_.digits[finger].pad_radius_m);
+    const double v = Positive(o.tip_clearance_m - d) / o.tip_clearance_m;
+    sum += v * v;
+  }
+  return sum;
+}
+
+double FrameSolver::FingerFingerViolation(int a, int b, double contact) const {
+  const auto points = [&](int f, int k) {
+    return k < 3 ? data_.joint_world[JointIndex(f, k)].translation : TipCentre(hand_, data_, f);
+  };
+  double sum = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    const glm::dvec3 a0 = points(a, i), a1 = points(a, i + 1);
+    for (int j = 0; j < 3; ++j) {
+      const double d = internal::SegmentDistance(a0, a1, points(b, j), points(b, j + 1));
+      const double v = Positive(contact - d) / options_.finger_radius_m;
+      sum += v * v;
+    }
+  }
+  return sum;
+}
+
+double FrameSolver::CrossingViolation(int a, int b) const {
+  // The hand's +Y (index toward little finger) in the violin frame.
+  const glm::dvec3 across = data_.joint_world[0].rotation[1];
+  const double v =
+      Positive(glm::dot(TipCentre(hand_, data_, a) - TipCentre(hand_, data_, b), across)) /
+      options_.crossing_scale_m;
+  return v * v;
+}
+
+double FrameSolver::LimitViolation(int finger) const {
+  const DigitModel& digit = hand_.digits[finger];
+  const JointRange* ranges[3] = {&digit.flexion1, &digit.abduction1, &digit.flexion2};
+  const double m = options_.joint_limit_margin_rad;
+  double sum = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double a = pose_.angles[finger][k];
+    const double low = Positive(m - (a - ranges[k]->min_rad)) / m;
+    const double high = Positive(m - (ranges[k]->max_rad - a)) / m;
+    sum += low * low + high * high;
+  }
+  return sum;
+}
+
+double FrameSolver::SpreadViolation(int a, int b) const {
+  // Positive abduction turns a finger toward the little finger, so b - a is the spread.
+  const double spread = pose_.angles[b][1] - pose_.angles[a][1];
+  const double v = Positive(spread - hand_.max_spread_rad[a]) / options_.joint_limit_margin_rad;
+  return v * v;
+}
+
+double FrameSolver::FrictionViolation(int finger) const {
+  const glm::dvec3 normal = FingerboardNormal(violin_, targets_.target[finger].y);
+  const double c = std::clamp(-glm::dot(data_.pad_normal[finger], normal), -1.0, 1.0);
+  const double v = Positive(std::acos(c) - options_.friction_cone_half_angle_rad) /
+                   options_.friction_scale_rad;
+  return v * v;
+}
+
+void FrameSolver::Terms(const WristState& wrist, std::array<double, kGTermCount>& terms) const {
+  const WristOptions& o = options_;
+  terms.fill(0.0);
+
+  const glm::dvec3 shift = wrist.position - previous_.wrist.position;
+  const double along = shift.x / o.shift_along_scale_m;
+  const double across = std::hypot(shift.y, shift.z) / o.shift_across_scale_m;
+  const double turn = glm::length(RotationVectorFrom(previous_.wrist.orientation,
+                                                     wrist.orientation)) /
+                      o.shift_rotation_scale_rad;
+  terms[kGWristShift] = o.weight_wrist_shift * (along * along + across * across + turn * turn);
+
+  const double rest_position =
+      glm::length(wrist.position - reference_.position) / o.rest_position_scale_m;
+  const double rest_turn =
+      glm::length(RotationVectorFrom(reference_.orientation, wrist.orientation)) /
+      o.rest_rotation_scale_rad;
+  terms[kGWristRest] =
+      o.weight_wrist_rest * (rest_position * rest_position + rest_turn * rest_turn);
+
+  double crossing = 0.0, friction = 0.0, collision = 0.0, limits = 0.0, spread = 0.0;
+  double residual = 0.0;
+  for (int f = 0; f < kFingerCount; ++f) {
+    if (f + 1 < kFingerCount) {
+      crossing += CrossingViolation(f, f + 1);
+      collision += FingerFingerViolation(f, f + 1, 2.0 * o.finger_radius_m);
+      spread += SpreadViolation(f, f + 1);
+    }
+    collision += CollisionViolation(f);
+    if (targets_.pad_constrained[f]) friction += FrictionViolation(f);
+    if (IsActive(targets_.state[f])) {
+      // A passive finger's comfort is its spring's rest pose, fixed during the wrist solve.
+      limits += LimitViolation(f);
+      const double r = residual_m_[f] / o.ik_residual_scale_m;
+      residual += (targets_.pad_constrained[f] ? 1.0 : o.flight_residual_ratio) * r * r;
+    }
+  }
+  terms[kGFingerCrossing] = o.weight_finger_crossing * crossing;
+  terms[kGFrictionCone] = o.weight_friction_cone * friction;
+  terms[kGCollision] = o.weight_collision * collision;
+  terms[kGJointLimits] = o.weight_joint_limits * limits + o.weight_spread * spread;
+  terms[kGIkResidual] = o.weight_ik_residual * residual;
+}
+
+void FrameSolver::PoseFingers(const WristState& wrist) {
+  pose_.wrist = wrist;
+  for (int f = 0; f < kFingerCount; ++f) {
+    std::array<double, 3> angles = IsActive(targets_.state[f]) ? ik_start_[f] : passive_[f];
+    if (IsActive(targets_.state[f])) {
+      ik_summary_[f] = SolveFingerIk(hand_, wrist, f, targets_.target[f], options_.ik, angles);
+      residual_m_[f] = ik_summary_[f].residual_m;
+    }
+    pose_.angles[f] = CoupledAngles(hand_.digits[f], angles);
+  }
+}
+
+double FrameSolver::EvaluateG(const WristParameters& p, std::array<double, kGTermCount>* terms) {
+  ++evaluations_;
+  std::array<double, kGTermCount> local;
+  std::array<double, kGTermCount>& out = terms ? *terms : local;
+  const WristState wrist = FromWristParameters(options_, p);
+  PoseFingers(wrist);
+  ForwardKinematics(hand_, pose_, data_);
+  Terms(wrist, out);
+  double g = 0.0;
+  for (double t : out) g += t;
+  return g;
+}
+
+}  // namespace violinhand
