@@ -1,5 +1,6 @@
 // FrameSolver: one frame of the optimisation mode (wrist by Powell, then the fingers), and
 // the same completion for a wrist from elsewhere.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -103,8 +104,58 @@ FrameSolution FrameSolver::Solve(const FrameTargets& targets, const HandPose& pr
                                  double dt_s) {
   BeginFrame(targets, previous, dt_s);
   WristParameters p = ToWristParameters(options_, previous.wrist);
-  const PowellSummary summary = MinimizeWrist(p);
-  return Complete(FromWristParameters(options_, p), summary);
+  PowellSummary summary = MinimizeWrist(p);
+  // A warm start far from this frame's pose (a shift, a new string) can leave a stop out of
+  // reach in a local minimum: then search once more from the hand position's reference.
+  EvaluateG(p);
+  bool out_of_reach = false;
+  for (int f = 0; f < kFingerCount; ++f) {
+    out_of_reach |= targets_.pad_constrained[f] && residual_m_[f] > options_.feasible_residual_m;
+  }
+  if (out_of_reach) {
+    WristParameters q = ToWristParameters(options_, reference_);
+    const PowellSummary again = MinimizeWrist(q);
+    if (again.final_cost < summary.final_cost) {
+      p = q;
+      summary.final_cost = again.final_cost;
+      summary.status = again.status;
+    }
+    summary.iterations += again.iterations;
+    summary.evaluations += again.evaluations;
+  }
+  const auto velocity_before = velocity_;
+  FrameSolution out = Complete(FromWristParameters(options_, p), summary);
+  if (out.feasible || !options_.rescue_infeasible) return out;
+
+  // Infeasible: a local minimum, or no pose at all. Search from the reference stepped along
+  // each parameter both ways (12 starts) and keep the lowest G.
+  const auto velocity_after = velocity_;
+  velocity_ = velocity_before;
+  const WristParameters reference = ToWristParameters(options_, reference_);
+  WristParameters best = p;
+  double best_g = EvaluateG(p);
+  for (int i = 0; i < kWristParameterCount; ++i) {
+    for (double sign : {-1.0, 1.0}) {
+      WristParameters q = reference;
+      q[i] += sign * (i < 3 ? options_.rescue_position_step_m : options_.rescue_rotation_step_rad);
+      const PowellSummary rescue = MinimizeWrist(q);
+      summary.iterations += rescue.iterations;
+      summary.evaluations += rescue.evaluations;
+      if (rescue.final_cost < best_g) {
+        best_g = rescue.final_cost;
+        best = q;
+        summary.status = rescue.status;
+      }
+    }
+  }
+  summary.final_cost = best_g;
+  if (best == p) {
+    velocity_ = velocity_after;
+    out.wrist_summary = summary;
+    out.evaluations = evaluations_;
+    return out;
+  }
+  return Complete(FromWristParameters(options_, best), summary);
 }
 
 FrameSolution FrameSolver::SolveWithWrist(const FrameTargets& targets, const HandPose& previous,

@@ -185,11 +185,14 @@ double SignedDistanceToInstrument(const ViolinModel& violin, const glm::dvec3& p
   const double arc = std::hypot(p.y, p.z + r) - r;
   const double fingerboard =
       std::max({arc, std::abs(p.y) - half_width, underside - p.z});
-  // Neck: a half-ellipse hanging below the fingerboard, as far as the heel.
+  // Neck: a half-ellipse hanging below the fingerboard, as far as the heel. Its top is cut
+  // one edge thickness above the fingerboard's underside, inside the fingerboard, so that the
+  // two solids overlap: were they only to touch, the union's distance would read 0 instead
+  // of negative on the shared face, a seam inside the wood.
   const double depth = NeckDepth(violin, p.x);
   const double ellipse =
       (std::hypot(p.y / half_width, (p.z - underside) / depth) - 1.0) * std::min(half_width, depth);
-  double neck = std::max(ellipse, p.z - underside);
+  double neck = std::max(ellipse, p.z - underside - violin.fingerboard_edge_thickness_m);
   neck = std::max(neck, p.x - violin.neck_length_m);
   double distance = std::min(fingerboard, neck);
   distance = std::max(distance, -p.x);  // nothing of the model lies before the nut

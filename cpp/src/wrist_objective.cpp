@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "violinhand/motion/wrist.hpp"
 #include "wrist_geometry.hpp"
@@ -19,9 +20,6 @@ void Require(bool ok, const char* owner, const char* field, double value, const 
 }
 
 double Positive(double v) { return v > 0.0 ? v : 0.0; }
-
-// Whole, whole, half step: the semitones of fingers 1-4 above the index in one position.
-constexpr double kFingerSemitoneOffset[kFingerCount] = {0.0, 2.0, 4.0, 5.0};
 
 }  // namespace
 
@@ -73,35 +71,39 @@ IkOptions WristOptions::DefaultIk() {
   return ik;
 }
 
-PowellOptions WristOptions::DefaultPowell() {
+namespace {
+
+// The stopping rules both per-frame solves share. G and the passive objective are about 1 at
+// a typical optimum: a relative decrease of 1e-6 is far below what any term resolves. Points
+// are resolved to 1e-3 scale units (10 micrometres, 1e-4 rad: a fiftieth of the feasibility
+// tolerance on a pad), each line to 1 % of its step.
+PowellOptions FrameRatePowell(Eigen::VectorXd scale, double initial_step, int max_iterations,
+                              int max_evaluations) {
   PowellOptions powell;
-  powell.scale.resize(kWristParameterCount);
-  // The shift scales: 1 cm and 0.1 rad are the wrist's typical frame-to-frame change.
-  powell.scale << 0.01, 0.01, 0.01, 0.1, 0.1, 0.1;
-  // First steps of 2 mm and 0.02 rad: a warm-started wrist moves that much between frames.
-  powell.initial_step = 0.2;
-  // G is about 1 at a typical optimum; 1e-6 of it is far below what any term resolves.
+  powell.scale = std::move(scale);
+  powell.initial_step = initial_step;
   powell.ftol = 1e-6;
   powell.ftol_absolute = 1e-9;
-  // 10 micrometres and 1e-4 rad: a fiftieth of the feasibility tolerance on a pad.
   powell.xtol = 1e-3;
   powell.line_tolerance = 1e-2;
-  powell.max_iterations = 40;
-  powell.max_evaluations = 3000;
+  powell.max_iterations = max_iterations;
+  powell.max_evaluations = max_evaluations;
   return powell;
 }
 
+}  // namespace
+
+PowellOptions WristOptions::DefaultPowell() {
+  // The shift scales, 1 cm and 0.1 rad, are the wrist's typical frame-to-frame change; first
+  // steps of 2 mm and 0.02 rad, what a warm-started wrist moves between frames.
+  Eigen::VectorXd scale(kWristParameterCount);
+  scale << 0.01, 0.01, 0.01, 0.1, 0.1, 0.1;
+  return FrameRatePowell(std::move(scale), 0.2, 40, 3000);
+}
+
 PowellOptions PassiveFingerOptions::DefaultPowell() {
-  PowellOptions powell;
-  powell.scale = Eigen::Vector3d::Constant(0.1);  // radians: a tenth of a joint's range
-  powell.initial_step = 0.5;
-  powell.ftol = 1e-6;
-  powell.ftol_absolute = 1e-9;
-  powell.xtol = 1e-3;
-  powell.line_tolerance = 1e-2;
-  powell.max_iterations = 20;
-  powell.max_evaluations = 500;
-  return powell;
+  // Radians, a tenth of a joint's range; first steps of 0.05 rad.
+  return FrameRatePowell(Eigen::Vector3d::Constant(0.1), 0.5, 20, 500);
 }
 
 void PassiveFingerOptions::Validate() const {
@@ -145,7 +147,9 @@ void WristOptions::Validate() const {
       {"feasible_residual_m", feasible_residual_m},
       {"feasible_penetration_m", feasible_penetration_m},
       {"wrist_box_position_m", wrist_box_position_m},
-      {"wrist_box_rotation_rad", wrist_box_rotation_rad}};
+      {"wrist_box_rotation_rad", wrist_box_rotation_rad},
+      {"rescue_position_step_m", rescue_position_step_m},
+      {"rescue_rotation_step_rad", rescue_rotation_step_rad}};
   for (const auto& [name, value] : scales) {
     Require(value > 0.0 && std::isfinite(value), o, name, value, "> 0 and finite");
   }

@@ -1,5 +1,6 @@
 #include "violinhand/violin.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -96,6 +97,15 @@ TEST(Violin, SignedDistanceSeparatesInsideFromOutside) {
     const glm::dvec3 p = NeckSurfacePoint(violin, x, a);
     EXPECT_NEAR(SignedDistanceToInstrument(violin, p), 0.0, 2e-3);
   }
+  // Where the fingerboard's underside meets the neck, inside the wood: the depth below the
+  // nearest outer surface (the side of the neck, sampled densely around its cross-section),
+  // not the zero of a face that two touching solids share.
+  const glm::dvec3 seam = NeckSurfacePoint(violin, x, 0.0) + glm::dvec3(0.0, 0.007, 0.0);
+  double nearest = 1e9;
+  for (int i = 0; i <= 2000; ++i) {
+    nearest = std::min(nearest, glm::distance(seam, NeckSurfacePoint(violin, x, M_PI * i / 2000)));
+  }
+  EXPECT_LT(SignedDistanceToInstrument(violin, seam), -0.5 * nearest);
 }
 
 TEST(Violin, PlayingPoseIsARigidTransformThatTiltsTheESideDown) {

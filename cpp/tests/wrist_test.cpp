@@ -126,7 +126,7 @@ TEST(Wrist, ReferenceOrientationHasTheDocumentedAxes) {
   pose.angles[kMiddle] = CoupledAngles(fx.hand.digits[kMiddle], fx.options.reference_angles);
   HandData data;
   ForwardKinematics(fx.hand, pose, data);
-  EXPECT_NEAR(data.pad_point[kMiddle].x, StopDistance(fx.violin, 4), 1e-12);
+  EXPECT_NEAR(data.pad_point[kMiddle].x, StopDistance(fx.violin, 3.5), 1e-12);
   EXPECT_NEAR(data.pad_point[kMiddle].y, 0.0, 1e-12);
   // The reference curl presses the pad straight down: its normal along -z within the cone.
   EXPECT_LT(std::acos(-data.pad_normal[kMiddle].z), fx.options.friction_cone_half_angle_rad);
@@ -283,6 +283,8 @@ TEST(FrameSolver, TwoFingersAndFourthPosition) {
   const FrameTargets frames[] = {
       Stopped(fx.violin, first, {{0, 2, 2}, {2, 2, 5}}),  // index and ring on A (kept down)
       Stopped(fx.violin, first, {{0, 1, 2}, {2, 2, 5}}),  // index on D, ring on A
+      Stopped(fx.violin, first, {{0, 2, 2}, {1, 2, 4}}),  // index and middle on A
+      Stopped(fx.violin, first, {{0, 3, 2}, {1, 2, 4}}),  // index on E, middle on A
       Stopped(fx.violin, first, {{1, 1, 4}, {3, 0, 7}}),  // middle on D, little on G
       Stopped(fx.violin, fourth, {{0, 2, 9}}),            // fourth position, index on A
       Stopped(fx.violin, fourth, {{1, 1, 11}, {2, 1, 12}}),

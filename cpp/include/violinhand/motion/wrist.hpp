@@ -165,6 +165,14 @@ struct WristOptions {
   double wrist_box_position_m = 0.08;
   double wrist_box_rotation_rad = 1.2;
 
+  /// An infeasible frame is searched again from 12 starts (the reference wrist stepped by
+  /// these along each parameter, both ways) before it is reported: a local minimum of G is
+  /// then told apart from a frame no pose solves. Costs some 10^4 evaluations of G, only in
+  /// such frames.
+  bool rescue_infeasible = true;
+  double rescue_position_step_m = 0.01;
+  double rescue_rotation_step_rad = 0.3;
+
   /// Finger IK inside G: few iterations, warm-started from the previous frame's angles.
   IkOptions ik = DefaultIk();
   /// Powell settings of the wrist solve (coordinates p, scale 1 cm and 0.1 rad).
@@ -182,7 +190,7 @@ glm::dquat ReferenceOrientation(const WristOptions& options);
 
 /// x of the stop finger f (0 index .. 3 little) plays in the hand position whose index finger
 /// stops at `hand_position_x_m` (violin frame, metres from the nut): the index's semitone plus
-/// 0, 2, 4, 5 semitones (whole, whole, half step: the major-scale hand frame).
+/// the timeline's kFingerSemitoneOffset (0, 1.5, 3, 5).
 double FingerStopX(const ViolinModel& violin, double hand_position_x_m, int finger);
 
 /// The reference wrist for a hand position: orientation R0, position such that the middle
@@ -214,7 +222,7 @@ void StepSpringDamper(const PassiveFingerOptions& options, double rest_rad, doub
 struct FrameSolution {
   HandPose pose;                                ///< wrist and every digit's angles
   std::array<double, kGTermCount> g_terms{};    ///< G's terms at the final pose
-  PowellSummary wrist_summary;                  ///< the wrist's Powell solve (empty if none)
+  PowellSummary wrist_summary;                  ///< the wrist's Powell solve (default if none)
   std::array<IkSummary, kFingerCount> ik{};     ///< per finger: its IK (active fingers)
   std::array<glm::dvec3, kFingerCount> pad_point{};  ///< violin frame, metres
   int passive_optimised = 0;   ///< passive fingers that needed the collision optimisation
@@ -237,10 +245,14 @@ class FrameSolver {
   /// above the strings between D and A, the thumb relaxed. A first frame's `previous`.
   HandPose RestPose(double hand_position_x_m);
 
-  /// The optimisation mode: Powell over the wrist from previous.wrist, then CompleteFrame.
+  /// The optimisation mode: Powell over the wrist from previous.wrist (and once more from
+  /// the reference wrist when a constrained stop ends out of reach), then the completion of
+  /// SolveWithWrist; an infeasible result is searched again (rescue_infeasible).
+  /// wrist_summary adds up every search's iterations and evaluations.
   FrameSolution Solve(const FrameTargets& targets, const HandPose& previous, double dt_s);
 
-  /// Everything but the wrist's optimisation, for a wrist from elsewhere (the networks):
+  /// Everything but the wrist's optimisation, for a wrist from elsewhere (the networks; its
+  /// wrist_summary is the default one, 0 evaluations):
   /// IK of the active fingers from the previous angles, the passive fingers' spring step
   /// and collision optimisation, G's terms and the feasibility check.
   FrameSolution SolveWithWrist(const FrameTargets& targets, const HandPose& previous,
