@@ -223,13 +223,18 @@ WristState FromWristParameters(const WristOptions& options, const WristParameter
 
 // ---- G's parts, measured on pose_ and data_ of the solver ----
 
+double FrameSolver::StringClearance(const glm::dvec3& centre, double radius, int string) const {
+  const StringLine& s = strings_[string];
+  const double t = std::clamp(glm::dot(centre - s.origin, s.direction), 0.0, s.length);
+  return glm::length(centre - (s.origin + t * s.direction)) - s.radius - radius;
+}
+
 double FrameSolver::InstrumentClearance(const glm::dvec3& centre, double radius) const {
-  double distance = SignedDistanceToInstrument(violin_, centre);
-  for (const StringLine& s : strings_) {
-    const double t = std::clamp(glm::dot(centre - s.origin, s.direction), 0.0, s.length);
-    distance = std::min(distance, glm::length(centre - (s.origin + t * s.direction)) - s.radius);
+  double distance = SignedDistanceToInstrument(violin_, centre) - radius;
+  for (int s = 0; s < kStringCount; ++s) {
+    distance = std::min(distance, StringClearance(centre, radius, s));
   }
-  return distance - radius;
+  return distance;
 }
 
 namespace {
@@ -248,11 +253,19 @@ double FrameSolver::CollisionViolation(int finger) const {
     const double v = Positive(o.joint_clearance_m - InstrumentClearance(joint, o.finger_radius_m));
     sum += (v / o.joint_clearance_m) * (v / o.joint_clearance_m);
   }
+  const double r = hand_.digits[finger].pad_radius_m;
   if (!IsActive(targets_.state[finger])) {
-    const double d = InstrumentClearance(TipCentre(hand_, data_, finger),
-                                         hand_.digits[finger].pad_radius_m);
+    const double d = InstrumentClearance(TipCentre(hand_, data_, finger), r);
     const double v = Positive(o.tip_clearance_m - d) / o.tip_clearance_m;
     sum += v * v;
+  } else if (targets_.pad_constrained[finger]) {
+    // A pressing pad must not touch (mute) a string that sounds open beside its own.
+    for (int s = 0; s < kStringCount; ++s) {
+      if (!targets_.open_string_sounding[s] || s == targets_.string[finger]) continue;
+      const double d = StringClearance(TipCentre(hand_, data_, finger), r, s);
+      const double v = Positive(o.tip_clearance_m - d) / o.tip_clearance_m;
+      sum += v * v;
+    }
   }
   return sum;
 }

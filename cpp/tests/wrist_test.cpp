@@ -296,6 +296,25 @@ TEST(FrameSolver, TwoFingersAndFourthPosition) {
   }
 }
 
+TEST(FrameSolver, PressingPadKeepsOffAStringSoundingOpen) {
+  Fixture fx;
+  FrameSolver solver(fx.hand, fx.violin, fx.options);
+  const double first = StopDistance(fx.violin, 2);
+  for (const auto& [finger, string, open] : {std::array<int, 3>{0, kStringD, kStringA},
+                                             std::array<int, 3>{1, kStringA, kStringD},
+                                             std::array<int, 3>{2, kStringE, kStringA}}) {
+    FrameTargets t = Stopped(fx.violin, first, {{finger, string, kFirstPosition[finger]}});
+    t.open_string_sounding[open] = true;
+    const FrameSolution sol = Hold(solver, t, 3);
+    ExpectPhysical(fx, t, sol);
+    HandData data;
+    ForwardKinematics(fx.hand, sol.pose, data);
+    EXPECT_GE(DistanceToStringLine(fx.violin, open, TipCentre(fx.hand, data, finger)),
+              fx.hand.digits[finger].pad_radius_m + 0.5 * fx.violin.string_diameter_m[open])
+        << "finger " << finger << " mutes string " << open;
+  }
+}
+
 TEST(FrameSolver, ReportsTheFingerThatCannotReach) {
   Fixture fx;
   FrameSolver solver(fx.hand, fx.violin, fx.options);

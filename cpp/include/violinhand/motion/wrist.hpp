@@ -119,7 +119,8 @@ struct WristOptions {
   // (3) Collision avoidance.
   double weight_collision = 1.0;
   /// A passive fingertip (its pad sphere) closer than this to a string, the fingerboard or
-  /// the neck costs; 2 mm keeps a hovering finger from touching (and muting) a string.
+  /// the neck costs, and so does a pressing pad this close to a string that sounds open
+  /// (FrameTargets::open_string_sounding); 2 mm keeps a finger from touching (muting) it.
   double tip_clearance_m = 0.002;
   /// Clearance of every finger's MCP, PIP and DIP joints (spheres of finger_radius_m) from
   /// the strings, fingerboard and neck; the MCP row stands for the palm's edge.
@@ -285,8 +286,9 @@ class FrameSolver {
     double radius = 0.0;
   };
 
-  // Distance from a sphere (centre, radius) to the nearest string, fingerboard or neck
-  // surface: negative when it penetrates.
+  // Distance from a sphere (centre, radius) to string `string`, or to the nearest string,
+  // fingerboard or neck surface: negative when it penetrates.
+  double StringClearance(const glm::dvec3& centre, double radius, int string) const;
   double InstrumentClearance(const glm::dvec3& centre, double radius) const;
   // Squared-violation sums of the parts of G, from `data_` for `pose_`.
   double CollisionViolation(int finger) const;
