@@ -42,7 +42,7 @@ def test_our_powell_reaches_scipys_value_or_lower(index_semitones: int, fingers:
     options.powell_xtol = 1e-6
     options.powell_line_tolerance = 1e-6
     options.powell_max_evaluations = 100000
-    solver = violinhand.FrameSolver(violin, options=options)
+    solver = violinhand.FrameSolver(violin=violin, options=options)
     targets = targets_for(violin, index_semitones, fingers)
     rest = solver.rest_pose(targets["hand_position_x_m"])
     g = solver.objective(targets, rest, 1.0 / 60.0)
@@ -61,7 +61,7 @@ def test_our_powell_reaches_scipys_value_or_lower(index_semitones: int, fingers:
 
 def test_solve_puts_the_pad_on_its_stop() -> None:
     violin = violinhand.Violin()
-    solver = violinhand.FrameSolver(violin)
+    solver = violinhand.FrameSolver(violin=violin)
     targets = targets_for(violin, 2, [(0, 3, 2)])
     pose = solver.rest_pose(targets["hand_position_x_m"])
     for _ in range(3):
@@ -78,7 +78,7 @@ def test_solve_puts_the_pad_on_its_stop() -> None:
 
 def test_bad_inputs_name_the_argument() -> None:
     violin = violinhand.Violin()
-    solver = violinhand.FrameSolver(violin)
+    solver = violinhand.FrameSolver(violin=violin)
     targets = targets_for(violin, 2, [(1, 2, 4)])
     rest = solver.rest_pose(targets["hand_position_x_m"])
     g = solver.objective(targets, rest, 1.0 / 60.0)

@@ -253,11 +253,10 @@ void BindWrist(py::module_& m) {
                           "Targets are dicts: state (4,) int, pad_constrained (4,) bool, target "
                           "(4, 3) m, string (4,) int, hand_position_x_m. Poses are dicts: "
                           "wrist_position (3,), wrist_orientation (4,) w,x,y,z, angles (5, 4).")
-      .def(py::init([](const ViolinModel& violin, double hand_size, const WristOptions& options) {
-             return FrameSolver(HandModel::Adult(hand_size), violin, options);
-           }),
-           py::arg("violin") = ViolinModel(), py::arg("hand_size") = 1.0,
-           py::arg("options") = WristOptions())
+      .def(py::init<const HandModel&, const ViolinModel&, const WristOptions&>(),
+           py::arg("hand") = HandModel::Adult(), py::arg("violin") = ViolinModel(),
+           py::arg("options") = WristOptions(),
+           "ValueError naming the first unphysical field of hand, violin or options.")
       .def("rest_pose", [](FrameSolver& s, double x) { return FromPose(s.RestPose(x)); },
            py::arg("hand_position_x_m"),
            "The rest pose (a pose dict) for the hand position: the index's stop, metres.")
