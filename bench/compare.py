@@ -148,6 +148,71 @@ def powell_vs_scipy_python_objective(repeats: int) -> Record:
 
 
 @comparison
+def wrist_g_vs_scipy(repeats: int) -> Record:
+    """One Powell wrist solve of the optimisation mode on G itself: the frame where the ring
+    finger lands beside the middle finger held on the A string (first position), warm-started
+    from the held frame's wrist. Ours entirely in C++; scipy's Powell calling the same G
+    through the binding; the same tolerances."""
+    import scipy.optimize
+
+    import violinhand
+
+    ftol = 1e-8
+    options = violinhand.WristOptions()
+    options.powell_ftol = ftol
+    options.powell_xtol = 1e-6
+    options.powell_line_tolerance = 1e-6
+    options.powell_max_evaluations = 100000
+    violin = violinhand.Violin()
+    solver = violinhand.FrameSolver(violin=violin, options=options)
+    hand_x = violin.stop_distance(2)
+
+    def targets(fingers: list[tuple[int, int, int]]) -> dict[str, Any]:
+        t: dict[str, Any] = {
+            "state": np.zeros(4, dtype=np.int32),
+            "pad_constrained": np.zeros(4, dtype=bool),
+            "target": np.zeros((4, 3)),
+            "string": np.full(4, -1, dtype=np.int32),
+            "hand_position_x_m": hand_x,
+        }
+        for finger, string, semitones in fingers:
+            t["state"][finger] = 3  # sound
+            t["pad_constrained"][finger] = True
+            t["string"][finger] = string
+            t["target"][finger] = violin.stop_point(string, semitones).pad_target
+        return t
+
+    held = targets([(1, 2, 4)])
+    pose = solver.rest_pose(hand_x)
+    for _ in range(5):
+        pose = solver.solve(held, pose, 1.0 / 60.0).pose
+    g = solver.objective(targets([(1, 2, 4), (2, 2, 5)]), pose, 1.0 / 60.0)
+    x0 = g.start
+
+    def ours() -> Any:
+        return g.minimize(x0)
+
+    def peer() -> Any:
+        return scipy.optimize.minimize(g, x0, method="Powell", options={"ftol": ftol, "xtol": 1e-6})
+
+    (ours_x, ours_summary), peer_result = ours(), peer()
+    ours_s, peer_s = time_alternating(ours, peer, repeats)
+    return Record(
+        name="wrist G: powell vs scipy Powell",
+        ours_s=ours_s,
+        peer_s=peer_s,
+        ratio=peer_s / ours_s,
+        agree=bool(g(ours_x) <= peer_result.fun + ftol * (1.0 + abs(peer_result.fun))),
+        details={
+            "ours_evaluations": ours_summary["evaluations"],
+            "peer_evaluations": int(peer_result.nfev),
+            "ours_fun": float(g(ours_x)),
+            "peer_fun": float(peer_result.fun),
+        },
+    )
+
+
+@comparison
 def usd_write_vs_set_transforms(repeats: int) -> Record:
     """Ten seconds of music at 60 fps to a .usda: our whole stage (hand, violin, bow, notes)
     against the hand's animation alone written the way the UsdSkel docs show, one

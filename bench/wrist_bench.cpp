@@ -53,8 +53,10 @@ BENCHMARK_F(WristFixture, PowellWristSolveWarm)(benchmark::State& state) {
     iterations += summary.iterations;
     benchmark::DoNotOptimize(p);
   }
-  state.counters["evaluations"] = benchmark::Counter(evaluations, benchmark::Counter::kAvgIterations);
-  state.counters["iterations"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+  state.counters["evaluations"] =
+      benchmark::Counter(evaluations, benchmark::Counter::kAvgIterations);
+  state.counters["iterations"] =
+      benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
 }
 
 BENCHMARK_F(WristFixture, FrameSolveWarm)(benchmark::State& state) {
@@ -64,7 +66,8 @@ BENCHMARK_F(WristFixture, FrameSolveWarm)(benchmark::State& state) {
     evaluations += sol.evaluations;
     benchmark::DoNotOptimize(sol.g);
   }
-  state.counters["evaluations"] = benchmark::Counter(evaluations, benchmark::Counter::kAvgIterations);
+  state.counters["evaluations"] =
+      benchmark::Counter(evaluations, benchmark::Counter::kAvgIterations);
 }
 
 }  // namespace

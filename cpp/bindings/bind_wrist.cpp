@@ -2,6 +2,7 @@
 // FrameSolver.solve for one frame. Targets and poses cross as dicts of numpy arrays.
 #include <pybind11/stl.h>
 
+#include <optional>
 #include <string>
 
 #include "bindings.hpp"
@@ -204,7 +205,8 @@ void BindWrist(py::module_& m) {
       .def_property_readonly("pose", [](const FrameSolution& s) { return FromPose(s.pose); },
                              "dict: wrist_position (3,), wrist_orientation (4,) w,x,y,z, "
                              "angles (5, 4).")
-      .def_property_readonly("g_terms", [](const FrameSolution& s) { return FromStdArray(s.g_terms); },
+      .def_property_readonly("g_terms",
+                             [](const FrameSolution& s) { return FromStdArray(s.g_terms); },
                              "G's terms at the final pose, (7,), in G_TERM_NAMES order.")
       .def_readonly("g", &FrameSolution::g)
       .def_property_readonly("pad_points",
@@ -217,7 +219,9 @@ void BindWrist(py::module_& m) {
                                return out;
                              },
                              "Pad points of the four fingers, (4, 3), metres, violin frame.")
-      .def_property_readonly("wrist_summary", [](const FrameSolution& s) { return FromSummary(s.wrist_summary); })
+      .def_property_readonly(
+          "wrist_summary", [](const FrameSolution& s) { return FromSummary(s.wrist_summary); },
+          "dict: initial_cost, final_cost, iterations, evaluations, status of the wrist solve.")
       .def_readonly("evaluations", &FrameSolution::evaluations)
       .def_readonly("passive_optimised", &FrameSolution::passive_optimised)
       .def_readonly("feasible", &FrameSolution::feasible)
@@ -227,11 +231,16 @@ void BindWrist(py::module_& m) {
                              "G of one frame as a function of the wrist parameters (6,): "
                              "position (m, violin frame), rotation vector (rad) about the "
                              "reference playing orientation.")
-      .def("__call__", [](WristObjective& o, const DoubleArray& p) { return o.Value(ToParameters(p)); },
+      .def("__call__",
+           [](WristObjective& o, const DoubleArray& p) { return o.Value(ToParameters(p)); },
            py::arg("parameters"), "G at the parameters (6,).")
-      .def("terms", [](WristObjective& o, const DoubleArray& p) { return FromStdArray(o.Terms(ToParameters(p))); },
+      .def("terms",
+           [](WristObjective& o, const DoubleArray& p) {
+             return FromStdArray(o.Terms(ToParameters(p)));
+           },
            py::arg("parameters"), "G's terms (7,) at the parameters (6,).")
-      .def_property_readonly("start", [](const WristObjective& o) { return FromParameters(o.start()); },
+      .def_property_readonly("start",
+                             [](const WristObjective& o) { return FromParameters(o.start()); },
                              "The previous wrist's parameters (6,): the warm start.")
       .def("minimize",
            [](WristObjective& o, const DoubleArray& start) {
@@ -253,15 +262,22 @@ void BindWrist(py::module_& m) {
                           "Targets are dicts: state (4,) int, pad_constrained (4,) bool, target "
                           "(4, 3) m, string (4,) int, hand_position_x_m. Poses are dicts: "
                           "wrist_position (3,), wrist_orientation (4,) w,x,y,z, angles (5, 4).")
-      .def(py::init<const HandModel&, const ViolinModel&, const WristOptions&>(),
-           py::arg("hand") = HandModel::Adult(), py::arg("violin") = ViolinModel(),
-           py::arg("options") = WristOptions(),
-           "ValueError naming the first unphysical field of hand, violin or options.")
+      .def(py::init([](const std::optional<HandModel>& hand,
+                       const std::optional<ViolinModel>& violin,
+                       const std::optional<WristOptions>& options) {
+             return FrameSolver(hand.value_or(HandModel::Adult()), violin.value_or(ViolinModel()),
+                                options.value_or(WristOptions()));
+           }),
+           py::arg("hand") = py::none(), py::arg("violin") = py::none(),
+           py::arg("options") = py::none(),
+           "Defaults: the adult hand, a 4/4 violin, WristOptions(). ValueError naming the "
+           "first unphysical field of hand, violin or options.")
       .def("rest_pose", [](FrameSolver& s, double x) { return FromPose(s.RestPose(x)); },
            py::arg("hand_position_x_m"),
            "The rest pose (a pose dict) for the hand position: the index's stop, metres.")
       .def("objective",
-           [](const FrameSolver& s, const py::dict& targets, const py::dict& previous, double dt_s) {
+           [](const FrameSolver& s, const py::dict& targets, const py::dict& previous,
+              double dt_s) {
              return WristObjective(s, ToTargets(targets), ToPose(previous), dt_s);
            },
            py::arg("targets"), py::arg("previous"), py::arg("dt_s"),

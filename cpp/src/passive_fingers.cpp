@@ -116,7 +116,8 @@ int FrameSolver::OptimisePassive(int finger) {
       const double d = (q[k] - spring[k]) / po.deviation_scale_rad;
       deviation += d * d;
     }
-    return options_.weight_collision * PassiveCollision(finger) + options_.weight_finger_crossing * crossing +
+    return options_.weight_collision * PassiveCollision(finger) +
+           options_.weight_finger_crossing * crossing +
            options_.weight_joint_limits * LimitViolation(finger) +
            options_.weight_spread * spread + po.deviation_weight * deviation;
   };

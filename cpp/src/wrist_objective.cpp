@@ -195,7 +195,8 @@ WristState ReferenceWrist(const HandModel& hand, const ViolinModel& violin,
   }
   const DigitModel& middle = hand.digits[kMiddle];
   const glm::dvec3 pad_in_hand =
-      middle.base_position + middle.base_orientation * DigitPadInBase(middle, options.reference_angles);
+      middle.base_position +
+      middle.base_orientation * DigitPadInBase(middle, options.reference_angles);
   // Midway between the D and A strings (y = 0), pressed onto the fingerboard's crown.
   const double x = FingerStopX(violin, hand_position_x_m, kMiddle);
   const double pressed_height =

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Digit', 'FingeringGraph', 'FingeringOptions', 'FingeringSolution', 'Hand', 'HandKinematics', 'HandSpan', 'HandSpanOptions', 'IkBatchResult', 'IkOptions', 'IkResult', 'IkStatus', 'IkSummary', 'Mlp', 'MlpTrainSummary', 'PlayingPose', 'PowellResult', 'PowellStatus', 'StopPoint', 'Violin', 'WristLikeProblem', 'bone_segments', 'fingering_hand_span', 'minimize_powell', 'position_number', 'skeleton_joint_parents', 'skeleton_joint_paths', 'skeleton_transforms']
+__all__: list[str] = ['Digit', 'FingeringGraph', 'FingeringOptions', 'FingeringSolution', 'FrameSolution', 'FrameSolver', 'G_TERM_NAMES', 'Hand', 'HandKinematics', 'HandSpan', 'HandSpanOptions', 'IkBatchResult', 'IkOptions', 'IkResult', 'IkStatus', 'IkSummary', 'Mlp', 'MlpTrainSummary', 'PlayingPose', 'PowellResult', 'PowellStatus', 'StopPoint', 'Violin', 'WristLikeProblem', 'WristObjective', 'WristOptions', 'bone_segments', 'fingering_hand_span', 'minimize_powell', 'position_number', 'skeleton_joint_parents', 'skeleton_joint_paths', 'skeleton_transforms']
 class PlayingPose:
     """
     Where the violin sits in the world (Y up, player facing +Z).
@@ -1108,6 +1108,228 @@ class WristLikeProblem:
         """
         The problem of `frame`, measuring movement from `previous_state` (6,), by default the rest state (frame 0's optimum).
         """
+class WristOptions:
+    """
+    Weights and scales of the wrist objective G (see wrist.hpp for each default's source); a violation v counts weight * (v/scale)^2.
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first bad setting.
+        """
+    @property
+    def feasible_residual_m(self) -> float:
+        ...
+    @feasible_residual_m.setter
+    def feasible_residual_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def finger_radius_m(self) -> float:
+        ...
+    @finger_radius_m.setter
+    def finger_radius_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def friction_cone_half_angle_rad(self) -> float:
+        ...
+    @friction_cone_half_angle_rad.setter
+    def friction_cone_half_angle_rad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def joint_clearance_m(self) -> float:
+        ...
+    @joint_clearance_m.setter
+    def joint_clearance_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def powell_ftol(self) -> float:
+        """
+        Wrist Powell: relative decrease of G per iteration below which it stops.
+        """
+    @powell_ftol.setter
+    def powell_ftol(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def powell_line_tolerance(self) -> float:
+        """
+        Wrist Powell: relative resolution of each line minimisation.
+        """
+    @powell_line_tolerance.setter
+    def powell_line_tolerance(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def powell_max_evaluations(self) -> int:
+        """
+        Wrist Powell: most evaluations of G per solve.
+        """
+    @powell_max_evaluations.setter
+    def powell_max_evaluations(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def powell_xtol(self) -> float:
+        """
+        Wrist Powell: move per iteration (units of 1 cm and 0.1 rad) below which it stops.
+        """
+    @powell_xtol.setter
+    def powell_xtol(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def reference_tilt_rad(self) -> float:
+        ...
+    @reference_tilt_rad.setter
+    def reference_tilt_rad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def shift_across_scale_m(self) -> float:
+        ...
+    @shift_across_scale_m.setter
+    def shift_across_scale_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def shift_along_scale_m(self) -> float:
+        ...
+    @shift_along_scale_m.setter
+    def shift_along_scale_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def shift_rotation_scale_rad(self) -> float:
+        ...
+    @shift_rotation_scale_rad.setter
+    def shift_rotation_scale_rad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def tip_clearance_m(self) -> float:
+        ...
+    @tip_clearance_m.setter
+    def tip_clearance_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def weight_collision(self) -> float:
+        ...
+    @weight_collision.setter
+    def weight_collision(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def weight_finger_crossing(self) -> float:
+        ...
+    @weight_finger_crossing.setter
+    def weight_finger_crossing(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def weight_friction_cone(self) -> float:
+        ...
+    @weight_friction_cone.setter
+    def weight_friction_cone(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def weight_ik_residual(self) -> float:
+        ...
+    @weight_ik_residual.setter
+    def weight_ik_residual(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def weight_joint_limits(self) -> float:
+        ...
+    @weight_joint_limits.setter
+    def weight_joint_limits(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def weight_wrist_rest(self) -> float:
+        ...
+    @weight_wrist_rest.setter
+    def weight_wrist_rest(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def weight_wrist_shift(self) -> float:
+        ...
+    @weight_wrist_shift.setter
+    def weight_wrist_shift(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class FrameSolution:
+    """
+    One solved frame (violin frame, metres, radians).
+    """
+    @property
+    def evaluations(self) -> int:
+        ...
+    @property
+    def feasible(self) -> bool:
+        ...
+    @property
+    def g(self) -> float:
+        ...
+    @property
+    def g_terms(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        G's terms at the final pose, (7,), in G_TERM_NAMES order.
+        """
+    @property
+    def infeasible_finger(self) -> int:
+        ...
+    @property
+    def pad_points(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Pad points of the four fingers, (4, 3), metres, violin frame.
+        """
+    @property
+    def passive_optimised(self) -> int:
+        ...
+    @property
+    def pose(self) -> dict:
+        """
+        dict: wrist_position (3,), wrist_orientation (4,) w,x,y,z, angles (5, 4).
+        """
+    @property
+    def wrist_summary(self) -> dict:
+        """
+        dict: initial_cost, final_cost, iterations, evaluations, status of the wrist solve.
+        """
+class WristObjective:
+    """
+    G of one frame as a function of the wrist parameters (6,): position (m, violin frame), rotation vector (rad) about the reference playing orientation.
+    """
+    def __call__(self, parameters: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> float:
+        """
+        G at the parameters (6,).
+        """
+    def minimize(self, start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> tuple[numpy.typing.NDArray[numpy.float64], dict]:
+        """
+        Our Powell from `start` (6,): (parameters (6,), summary dict with initial_cost, final_cost, iterations, evaluations, status).
+        """
+    def terms(self, parameters: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        G's terms (7,) at the parameters (6,).
+        """
+    @property
+    def start(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The previous wrist's parameters (6,): the warm start.
+        """
+class FrameSolver:
+    """
+    The per-frame solve of the optimisation mode: the wrist by Powell on G, the active fingers by IK, the passive fingers by a spring-damper. Targets are dicts: state (4,) int, pad_constrained (4,) bool, target (4, 3) m, string (4,) int, hand_position_x_m. Poses are dicts: wrist_position (3,), wrist_orientation (4,) w,x,y,z, angles (5, 4).
+    """
+    def __init__(self, hand: Hand | None = None, violin: Violin | None = None, options: WristOptions | None = None) -> None:
+        """
+        Defaults: the adult hand, a 4/4 violin, WristOptions(). ValueError naming the first unphysical field of hand, violin or options.
+        """
+    def objective(self, targets: dict, previous: dict, dt_s: typing.SupportsFloat | typing.SupportsIndex) -> WristObjective:
+        """
+        G of this frame as a callable of the wrist parameters (a copy of the solver).
+        """
+    def reset(self) -> None:
+        """
+        Zero the passive fingers' velocities.
+        """
+    def rest_pose(self, hand_position_x_m: typing.SupportsFloat | typing.SupportsIndex) -> dict:
+        """
+        The rest pose (a pose dict) for the hand position: the index's stop, metres.
+        """
+    def solve(self, targets: dict, previous: dict, dt_s: typing.SupportsFloat | typing.SupportsIndex) -> FrameSolution:
+        """
+        Solve one frame.
+        """
 def bone_segments(hand: Hand | None = None) -> dict:
     """
     The hand's visible body as rounded segments, each rigidly bound to one joint: a dict of 'name' (M names), 'joint' (M,) skeleton joint index, 'start' and 'end' (M, 3) in that joint's frame, metres, 'radius' (M, 2) radii at start and end, metres.
@@ -1136,4 +1358,5 @@ def skeleton_transforms(wrist_position: typing.Annotated[numpy.typing.ArrayLike,
     """
     Joint transforms of N poses by forward kinematics. In: wrist_position (N, 3) metres, violin frame; wrist_orientation (N, 4) unit quaternions w, x, y, z (violin <- hand); finger_angles (N, 4, 4) radians [MCP flexion, MCP abduction, PIP, DIP] per finger index..little; thumb_angles (N, 4) radians [CMC flexion, CMC abduction, MCP, IP]. Out, a dict: 'translations' (N, 21, 3) joint origins in the parent frame, metres; 'rotations' (N, 21, 4) parent <- joint quaternions w, x, y, z, each on the previous frame's hemisphere; 'skeleton_transforms' (N, 21, 4, 4) violin frame <- joint, p' = M @ p.
     """
+G_TERM_NAMES: tuple = ('wrist_shift', 'wrist_rest', 'finger_crossing', 'friction_cone', 'collision', 'joint_limits', 'ik_residual')
 __version__: str = '0.1.0'
