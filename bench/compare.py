@@ -290,6 +290,54 @@ def usd_write_vs_set_transforms(repeats: int) -> Record:
     )
 
 
+def numpy_viterbi(unary: list[np.ndarray], steps: list[np.ndarray]) -> float:
+    """Least total effort over all paths of a layered graph: unary[k] (K_k,) the notes' own
+    efforts, steps[k] (K_k, K_k+1) the transition efforts (inf = impossible)."""
+    cost = unary[0]
+    for k, step in enumerate(steps):
+        cost = np.min(cost[:, None] + step, axis=0) + unary[k + 1]
+    return float(np.min(cost))
+
+
+@comparison
+def fingering_vs_numpy_viterbi(repeats: int) -> Record:
+    """The fingering search on the first violin of Beethoven op. 18 no. 1/iv (1,607 notes)
+    against an exact Viterbi programme in numpy on the same cost: the search works the costs
+    out as it goes, numpy is handed every step's cost table from the bindings (built once,
+    outside its timing; `tables_s` says how long that took). Both must find the same optimum."""
+    import violinhand
+
+    graph = violinhand.finger(violinhand.load_score("corpus:beethoven/opus18no1/movement4")).graph
+    start = time.perf_counter()
+    unary = [graph.candidates(k)["unary"] for k in range(graph.note_count)]
+    steps = [graph.transition_costs(k) for k in range(graph.note_count - 1)]
+    tables_s = time.perf_counter() - start
+
+    def ours() -> Any:
+        return graph.solve("best_first")
+
+    def peer() -> float:
+        return numpy_viterbi(unary, steps)
+
+    (_, summary), optimum = ours(), peer()
+    ours_s, peer_s = time_alternating(ours, peer, repeats)
+    return Record(
+        name="fingering search vs numpy Viterbi DP",
+        ours_s=ours_s,
+        peer_s=peer_s,
+        ratio=peer_s / ours_s,
+        agree=bool(abs(summary["total_cost"] - optimum) <= 1e-9 * max(1.0, abs(optimum))),
+        details={
+            "notes": graph.note_count,
+            "candidates": summary["candidates"],
+            "nodes_expanded": summary["nodes_expanded"],
+            "ours_total_cost": summary["total_cost"],
+            "peer_total_cost": optimum,
+            "tables_s": tables_s,
+        },
+    )
+
+
 def machine() -> dict[str, Any]:
     cpu = platform.processor() or platform.machine()
     try:

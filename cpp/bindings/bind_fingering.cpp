@@ -84,7 +84,7 @@ FingeringGraph MakeGraph(const DoubleArray& pitch, const DoubleArray& onset_s,
 py::dict SummaryDict(const FingeringSummary& s) {
   py::dict d;
   d["status"] = s.status == FingeringStatus::kOptimal ? "optimal" : "infeasible";
-  d["lower_bound"] = s.lower_bound;
+  d["initial_cost"] = s.initial_cost;
   d["total_cost"] = s.total_cost;
   d["candidates"] = s.candidates;
   d["nodes_expanded"] = s.nodes_expanded;

@@ -210,6 +210,11 @@ FingeringGraph::FingeringGraph(const FingeringModel& model, const std::vector<Fi
     : model_(model) {
   model_.Validate();
   highest_semitone_ = HighestSemitone(model_.violin);
+  if (highest_semitone_ >= kMaxFrames) {
+    throw std::invalid_argument("the fingerboard reaches " + std::to_string(highest_semitone_) +
+                                " semitones; at most " + std::to_string(kMaxFrames - 1) +
+                                " are supported");
+  }
   frame_x_m_.resize(highest_semitone_ + 1);
   posture_scale_.resize(highest_semitone_ + 1);
   const double first_semitone = StopDistance(model_.violin, kFirstPositionFrame + 1) -
@@ -387,7 +392,6 @@ void FingeringGraph::BuildCandidates(const std::vector<FingeringNote>& notes,
   const HandSpan& span = model_.span;
   const double first_position_x = frame_x_m_[kFirstPositionFrame];
   offsets_.assign(1, 0);
-  has_open_.assign(n, 0);
   std::vector<char> frame_used(highest_semitone_ + 1);
   for (int k = 0; k < n; ++k) {
     const FingeringNote& note = notes[order_[k]];
@@ -425,10 +429,7 @@ void FingeringGraph::BuildCandidates(const std::vector<FingeringNote>& notes,
           c.frame = frame;
           c.position = PositionNumber(frame);
           c.frame_x_m = frame_x_m_[frame];
-          if (allowed(c)) {
-            candidates_.push_back(c);
-            has_open_[k] = 1;
-          }
+          if (allowed(c)) candidates_.push_back(c);
         }
         continue;
       }
@@ -456,6 +457,25 @@ void FingeringGraph::BuildCandidates(const std::vector<FingeringNote>& notes,
       }
     }
     offsets_.push_back(static_cast<int>(candidates_.size()));
+  }
+  // The distinct frames of each note, and each candidate's index among them.
+  frame_offsets_.assign(1, 0);
+  std::vector<int> slot_of(highest_semitone_ + 1);
+  for (int k = 0; k < n; ++k) {
+    std::fill(slot_of.begin(), slot_of.end(), -1);
+    for (int c = offsets_[k]; c < offsets_[k + 1]; ++c) {
+      const Candidate& cand = candidates_[c];
+      if (slot_of[cand.frame] < 0) {
+        slot_of[cand.frame] = static_cast<int>(note_frames_.size()) - frame_offsets_[k];
+        note_frames_.push_back(cand.frame);
+      }
+      hot_string_.push_back(static_cast<uint8_t>(cand.string));
+      hot_finger_.push_back(static_cast<uint8_t>(cand.finger));
+      hot_semitones_.push_back(static_cast<uint8_t>(cand.semitones));
+      hot_frame_slot_.push_back(static_cast<uint8_t>(slot_of[cand.frame]));
+      hot_unary_.push_back(cand.unary);
+    }
+    frame_offsets_.push_back(static_cast<int>(note_frames_.size()));
   }
 }
 
@@ -490,11 +510,6 @@ double FingeringGraph::CrossingCost(const Edge& edge, int string_a, int string_b
   if (edge.chord || crossed == 0) return 0.0;
   const FingeringOptions& o = model_.options;
   return (o.crossing_weight + o.crossing_skip_weight * (crossed - 1)) * edge.crossing_factor;
-}
-
-double FingeringGraph::ShiftLowerBound(int k, int frame_a, int frame_b) const {
-  if (frame_a == frame_b) return 0.0;
-  return ShiftCost(edges_[k], has_open_[k] != 0, frame_a, frame_b);
 }
 
 inline double FingeringGraph::Transition(const Edge& edge, const Candidate& a,
@@ -542,26 +557,41 @@ void FingeringGraph::StepCosts(int k, int a, double* costs) const {
     return;
   }
   // The common step between two melody notes: Transition() with its terms for chords and
-  // broken double stops dropped and the rest hoisted out of the loop.
+  // broken double stops dropped; the shift is worked out once per frame of the next note and
+  // the crossing once per string.
   const FingeringOptions& o = model_.options;
-  double crossing[kStringCount];
-  for (int s = 0; s < kStringCount; ++s) crossing[s] = CrossingCost(edge, from.string, s);
   const int from_open = from.finger == kOpenString;
   const double shift_fixed = edge.discount[from_open] * o.shift_weight;
   const double shift_per_m = edge.discount[from_open] * o.shift_weight_per_cm * 100.0;
   const double shift_speed = edge.speed[from_open];
-  const double same_finger = edge.same_pitch || from_open ? 0.0 : o.same_finger_weight;
-  const double same_finger_fifth = edge.same_pitch || from_open ? 0.0 : o.same_finger_fifth_weight;
+  double stopped_shift[kMaxFrames], open_shift[kMaxFrames];
+  const int first_frame = frame_offsets_[k + 1];
+  const int frame_count = frame_offsets_[k + 2] - first_frame;
+  for (int j = 0; j < frame_count; ++j) {
+    const int frame = note_frames_[first_frame + j];
+    const double d = std::abs(frame_x_m_[frame] - from.frame_x_m);
+    const bool shifts = frame != from.frame;
+    stopped_shift[j] = shifts ? shift_fixed + d * (shift_per_m + shift_speed * d) : 0.0;
+    open_shift[j] = shifts ? kInfiniteEffort : 0.0;  // an open string keeps the frame
+  }
+  double crossing[kStringCount];
+  for (int s = 0; s < kStringCount; ++s) crossing[s] = CrossingCost(edge, from.string, s);
+  const double same = edge.same_pitch || from_open ? 0.0 : o.same_finger_weight;
+  const double same_fifth = edge.same_pitch || from_open ? 0.0 : o.same_finger_fifth_weight;
+  const int first = offsets_[k + 1];
+  const uint8_t* string = &hot_string_[first];
+  const uint8_t* finger = &hot_finger_[first];
+  const uint8_t* semitones = &hot_semitones_[first];
+  const uint8_t* slot = &hot_frame_slot_[first];
+  const double* unary = &hot_unary_[first];
   for (int b = 0; b < count; ++b) {
-    const Candidate& c = to[b];
-    const double d = std::abs(c.frame_x_m - from.frame_x_m);
-    const bool shifts = c.frame != from.frame;
-    const double shift = shifts ? shift_fixed + shift_per_m * d + shift_speed * d * d : 0.0;
-    const bool fifth = c.string == from.string + 1 && c.semitones == from.semitones;
-    const double finger = c.finger == from.finger ? (fifth ? same_finger_fifth : same_finger) : 0.0;
-    const double cost = c.unary + crossing[c.string] + shift + finger;
-    // An open string cannot take the hand elsewhere.
-    costs[b] = shifts && c.finger == kOpenString ? kInfiniteEffort : cost;
+    double cost = unary[b] + crossing[string[b]] +
+                  (finger[b] == kOpenString ? open_shift[slot[b]] : stopped_shift[slot[b]]);
+    if (finger[b] == from.finger) {
+      const bool fifth = string[b] == from.string + 1 && semitones[b] == from.semitones;
+      cost += fifth ? same_fifth : same;
+    }
+    costs[b] = cost;
   }
 }
 

@@ -90,121 +90,76 @@ Pass BackwardPass(const FingeringGraph& graph, const std::vector<int>& offsets) 
   return bw;
 }
 
-// The search's estimate of the rest after a candidate: the cheapest way to finish counting
-// only the shift term (at its lower bound, ShiftLowerBound) and the notes' own efforts,
-// computed backwards over the frames of each note. Every other transition term is >= 0, so
-// h(a) <= TransitionCost(a, b) + unary(b) + h(b) for every step a -> b: the estimate is
-// admissible and consistent, and the first complete fingering taken off the queue is optimal.
-class FrameHeuristic {
- public:
-  FrameHeuristic(const FingeringGraph& graph, const std::vector<int>& offsets)
-      : h_(offsets.back(), kInfiniteEffort) {
-    const int n = graph.note_count();
-    Layer here, next;
-    std::vector<double> rest_by_frame(kMaxFrame + 1);
-    for (int k = n - 1; k >= 0; --k) {
-      here.Build(graph, k);
-      for (size_t a = 0; a < here.frames.size(); ++a) {
-        if (k == n - 1) {
-          here.rest[a] = 0.0;
-          continue;
-        }
-        double best = kInfiniteEffort;
-        for (size_t b = 0; b < next.frames.size(); ++b) {
-          double step = next.stopped[b] + graph.ShiftLowerBound(k, here.frames[a], next.frames[b]);
-          if (here.frames[a] == next.frames[b]) step = std::min(step, next.open[b]);
-          best = std::min(best, step + next.rest[b]);
-        }
-        here.rest[a] = best;
-      }
-      for (size_t a = 0; a < here.frames.size(); ++a) rest_by_frame[here.frames[a]] = here.rest[a];
-      for (int c = 0; c < graph.candidate_count(k); ++c) {
-        h_[offsets[k] + c] = rest_by_frame[graph.candidate(k, c).frame];
-      }
-      std::swap(here, next);
-    }
-  }
-
-  /// Estimate for candidate `node` (flat index).
-  double operator()(int node) const { return h_[node]; }
-
- private:
-  static constexpr int kMaxFrame = 64;  // more semitones than any fingerboard has
-
-  // The distinct frames of one note, the cheapest own effort of a stopped and of an open
-  // candidate in each (an open string keeps the frame), and the estimate after each.
-  struct Layer {
-    std::vector<int> frames;
-    std::vector<double> stopped, open, rest;
-
-    void Build(const FingeringGraph& graph, int k) {
-      int slot[kMaxFrame + 1];
-      std::fill(std::begin(slot), std::end(slot), -1);
-      frames.clear();
-      stopped.clear();
-      open.clear();
-      for (int c = 0; c < graph.candidate_count(k); ++c) {
-        const Candidate& cand = graph.candidate(k, c);
-        if (slot[cand.frame] < 0) {
-          slot[cand.frame] = static_cast<int>(frames.size());
-          frames.push_back(cand.frame);
-          stopped.push_back(kInfiniteEffort);
-          open.push_back(kInfiniteEffort);
-        }
-        double& best =
-            cand.finger == kOpenString ? open[slot[cand.frame]] : stopped[slot[cand.frame]];
-        best = std::min(best, cand.unary);
-      }
-      rest.assign(frames.size(), kInfiniteEffort);
-    }
-  };
-
-  std::vector<double> h_;
-};
-
-// The search's queue. A* with a consistent estimate takes keys off in non-decreasing order,
-// which a radix heap exploits: a key is filed under the highest bit in which it differs from
-// the last key taken off (non-negative doubles order like their bit patterns), so a push is
-// O(1) and an entry moves to a lower bucket at most 64 times in its life.
-class MonotoneQueue {
+// The search's queue: a 4-ary min-heap of nodes that knows where each node sits, so that a
+// node found again more cheaply moves up in place instead of entering twice (decrease-key).
+class NodeQueue {
  public:
   struct Entry {
-    uint64_t key;
+    double key;
     int node;
   };
+  explicit NodeQueue(int nodes) : where_(nodes, -1) {}
 
-  void Push(double f, int node) {
-    uint64_t key = 0;
-    if (f > 0.0) std::memcpy(&key, &f, sizeof key);
-    key = std::max(key, last_);  // rounding may put a successor a hair below its parent
-    buckets_[Bucket(key)].push_back({key, node});
-    ++size_;
+  /// Inserts `node` with `key`, or lowers its key if it is already queued.
+  void Push(double key, int node) {
+    int i = where_[node];
+    if (i < 0) {
+      i = static_cast<int>(heap_.size());
+      heap_.push_back({key, node});
+    } else {
+      heap_[i].key = key;
+    }
+    SiftUp(i);
   }
-  bool Empty() const { return size_ == 0; }
-  size_t size() const { return size_; }
+  bool Empty() const { return heap_.empty(); }
+  size_t size() const { return heap_.size(); }
 
   Entry Pop() {
-    if (buckets_[0].empty()) {
-      int i = 1;
-      while (buckets_[i].empty()) ++i;
-      uint64_t smallest = buckets_[i].front().key;
-      for (const Entry& e : buckets_[i]) smallest = std::min(smallest, e.key);
-      last_ = smallest;
-      for (const Entry& e : buckets_[i]) buckets_[Bucket(e.key)].push_back(e);
-      buckets_[i].clear();
+    const Entry top = heap_[0];
+    where_[top.node] = -2;  // taken off for good
+    const Entry last = heap_.back();
+    heap_.pop_back();
+    if (!heap_.empty()) {
+      heap_[0] = last;
+      SiftDown(0);
     }
-    const Entry top = buckets_[0].back();
-    buckets_[0].pop_back();
-    --size_;
     return top;
   }
 
  private:
-  int Bucket(uint64_t key) const { return key == last_ ? 0 : 64 - __builtin_clzll(key ^ last_); }
+  void Place(int i, const Entry& e) {
+    heap_[i] = e;
+    where_[e.node] = i;
+  }
+  void SiftUp(int i) {
+    const Entry e = heap_[i];
+    while (i > 0) {
+      const int parent = (i - 1) / 4;
+      if (!(e.key < heap_[parent].key)) break;
+      Place(i, heap_[parent]);
+      i = parent;
+    }
+    Place(i, e);
+  }
+  void SiftDown(int i) {
+    const Entry e = heap_[i];
+    const int n = static_cast<int>(heap_.size());
+    while (true) {
+      const int first = 4 * i + 1;
+      if (first >= n) break;
+      int best = first;
+      for (int c = first + 1; c < std::min(first + 4, n); ++c) {
+        if (heap_[c].key < heap_[best].key) best = c;
+      }
+      if (!(heap_[best].key < e.key)) break;
+      Place(i, heap_[best]);
+      i = best;
+    }
+    Place(i, e);
+  }
 
-  std::array<std::vector<Entry>, 65> buckets_;
-  uint64_t last_ = 0;
-  size_t size_ = 0;
+  std::vector<Entry> heap_;
+  std::vector<int> where_;
 };
 
 std::vector<int> PathFromForward(const FingeringGraph& graph, const std::vector<int>& offsets,
@@ -214,12 +169,6 @@ std::vector<int> PathFromForward(const FingeringGraph& graph, const std::vector<
   path[n - 1] = last;
   for (int k = n - 1; k > 0; --k) path[k - 1] = back[offsets[k] + path[k]];
   return path;
-}
-
-void RequireFrames(const FingeringGraph& graph) {
-  if (HighestSemitone(graph.model().violin) > 64) {
-    throw std::invalid_argument("the fingerboard has more than 64 semitones");
-  }
 }
 
 }  // namespace
@@ -255,7 +204,6 @@ Fingering FingeringOfPath(const FingeringGraph& graph, const std::vector<int>& p
 }
 
 Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary) {
-  RequireFrames(graph);
   FingeringSummary s;
   s.candidates = graph.total_candidates();
   const int n = graph.note_count();
@@ -266,7 +214,6 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
     return {};
   }
   const std::vector<int> offsets = Offsets(graph);
-  const FrameHeuristic h(graph, offsets);
   std::vector<double> g(offsets.back(), kInfiniteEffort);
   std::vector<int> parent(offsets.back(), -1);
   std::vector<uint8_t> closed(offsets.back(), 0);
@@ -274,28 +221,21 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
   for (int k = 0; k < n; ++k) {
     for (int c = offsets[k]; c < offsets[k + 1]; ++c) note_of[c] = k;
   }
-  MonotoneQueue queue;
-  s.lower_bound = kInfiniteEffort;
+  NodeQueue queue(offsets.back());
+  s.initial_cost = kInfiniteEffort;
   for (int c = 0; c < graph.candidate_count(0); ++c) {
-    const Candidate& cand = graph.candidate(0, c);
-    const double estimate = cand.unary + h(c);
-    if (estimate == kInfiniteEffort) continue;
-    g[c] = cand.unary;
-    queue.Push(estimate, c);
+    g[c] = graph.candidate(0, c).unary;
+    queue.Push(g[c], c);
     ++s.nodes_generated;
-    s.lower_bound = std::min(s.lower_bound, estimate);
+    s.initial_cost = std::min(s.initial_cost, g[c]);
   }
   int goal = -1;
   std::vector<double> step;
   while (!queue.Empty()) {
     s.peak_queue = std::max<int64_t>(s.peak_queue, static_cast<int64_t>(queue.size()));
-    // A prefix is only put back on the queue with a smaller cost, which comes off first:
-    // any other entry of a closed node is a duplicate.
-    const MonotoneQueue::Entry top = queue.Pop();
-    if (closed[top.node]) {
-      ++s.duplicates_pruned;
-      continue;
-    }
+    // Each state is on the queue once; only rounding could bring back a closed one.
+    const NodeQueue::Entry top = queue.Pop();
+    if (closed[top.node]) continue;
     closed[top.node] = 1;
     ++s.nodes_expanded;
     const int k = note_of[top.node];
@@ -307,19 +247,21 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
     step.resize(graph.candidate_count(k + 1));
     graph.StepCosts(k, a, step.data());
     const double g_top = g[top.node];
-    double* g_next = &g[offsets[k + 1]];
-    for (int b = 0; b < graph.candidate_count(k + 1); ++b) {
-      // A closed node already has its least cost and an impossible step costs infinity:
-      // neither passes this test.
+    const int first = offsets[k + 1];
+    const int count = graph.candidate_count(k + 1);
+    double* g_next = &g[first];
+    s.duplicates_pruned += count;
+    for (int b = 0; b < count; ++b) {
+      // A prefix ending in the same state as a cheaper one is a duplicate: the rest of the
+      // cost depends on the state alone. (A closed state already has its least cost, and an
+      // impossible step costs infinity: neither is cheaper.)
       const double cost = g_top + step[b];
       if (!(cost < g_next[b])) continue;
-      const int node = offsets[k + 1] + b;
       g_next[b] = cost;
-      parent[node] = a;
-      const double rest = h(node);
-      if (rest == kInfiniteEffort) continue;  // the end cannot be reached from there
-      queue.Push(cost + rest, node);
+      parent[first + b] = a;
+      queue.Push(cost, first + b);
       ++s.nodes_generated;
+      --s.duplicates_pruned;
     }
   }
   if (goal < 0) {
@@ -329,9 +271,10 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
   }
   const std::vector<int> path = PathFromForward(graph, offsets, parent, goal - offsets[n - 1]);
   Fingering result = FingeringOfPath(graph, path);
+  // Per node: cost, parent, note, closed flag, queue slot; and the queue.
   s.peak_memory_bytes = static_cast<int64_t>(offsets.size() * sizeof(int) +
-                                             g.size() * (sizeof(double) * 2 + sizeof(int) * 2 + 1) +
-                                             s.peak_queue * sizeof(MonotoneQueue::Entry));
+                                             g.size() * (sizeof(double) + sizeof(int) * 3 + 1) +
+                                             s.peak_queue * sizeof(NodeQueue::Entry));
   s.status = FingeringStatus::kOptimal;
   s.total_cost = result.total_cost;
   if (summary) *summary = s;
@@ -368,7 +311,7 @@ Fingering SolveDynamicProgramming(const FingeringGraph& graph, FingeringSummary*
   }
   Fingering result = FingeringOfPath(graph, PathFromForward(graph, offsets, fw.link, last));
   s.status = FingeringStatus::kOptimal;
-  s.lower_bound = best;
+  s.initial_cost = *std::min_element(fw.cost.begin(), fw.cost.begin() + graph.candidate_count(0));
   s.total_cost = result.total_cost;
   if (summary) *summary = s;
   return result;

@@ -186,7 +186,7 @@ TEST(Fingering, BestFirstSearchFindsTheDynamicProgrammesOptimum) {
     ASSERT_EQ(search.status, dp.status) << "trial " << trial;
     if (dp.status != FingeringStatus::kOptimal) continue;
     EXPECT_NEAR(a.total_cost, b.total_cost, 1e-9 * (1.0 + b.total_cost)) << "trial " << trial;
-    EXPECT_LE(search.lower_bound, a.total_cost + 1e-9);
+    EXPECT_LE(search.initial_cost, a.total_cost + 1e-9);
     EXPECT_LE(search.nodes_expanded, search.candidates);
     for (size_t i = 0; i < notes.size(); ++i) {
       if (notes[i].string >= 0) EXPECT_EQ(a.string[i], notes[i].string);

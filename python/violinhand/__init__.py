@@ -24,12 +24,16 @@ from violinhand._core import (
     __version__,
     minimize_powell,
 )
+from violinhand.api import finger
+from violinhand.fingering import Alternative, Fingering
 from violinhand.mlp_io import load_networks, save_networks
 from violinhand.score import Score, load_score
 
 __all__ = [
     "G_TERM_NAMES",
+    "Alternative",
     "Digit",
+    "Fingering",
     "FrameSolution",
     "FrameSolver",
     "Hand",
@@ -50,6 +54,7 @@ __all__ = [
     "WristObjective",
     "WristOptions",
     "__version__",
+    "finger",
     "load_networks",
     "load_score",
     "minimize_powell",

@@ -14,6 +14,8 @@ import sys
 from collections.abc import Callable, Sequence
 from typing import NoReturn
 
+from violinhand.api import finger
+from violinhand.files import check_output_path
 from violinhand.score import DEFAULT_TOP_PITCH, Score, load_score
 
 EXIT_OK = 0
@@ -98,6 +100,45 @@ def _run_score(args: argparse.Namespace) -> int:
     print(score)
     if args.notes:
         print(score.table())
+    return EXIT_OK
+
+
+def _configure_finger(parser: argparse.ArgumentParser) -> None:
+    add_score_arguments(parser)
+    parser.add_argument(
+        "-o", "--output", help="write the fingered score as MusicXML (.musicxml, .xml, .mxl)"
+    )
+    parser.add_argument("--svg", help="engrave the fingered score as SVG (verovio)")
+    parser.add_argument(
+        "--alternatives",
+        type=int,
+        default=0,
+        metavar="K",
+        help="also print each note's K next best placements, with the total effort of the"
+        " best fingering through each",
+    )
+    parser.add_argument(
+        "--hand-size", type=float, default=1.0, help="the adult hand scaled (default 1)"
+    )
+
+
+@command(
+    "finger", "finger a score: the string, finger and position of every note", _configure_finger
+)
+def _run_finger(args: argparse.Namespace) -> int:
+    if args.alternatives < 0:
+        raise ValueError(f"--alternatives must be >= 0, got {args.alternatives}")
+    # Every output is checked before the work.
+    if args.output:
+        check_output_path(args.output, (".musicxml", ".xml", ".mxl"))
+    if args.svg:
+        check_output_path(args.svg, (".svg",))
+    fingering = finger(score_from_arguments(args), hand=args.hand_size)
+    print(fingering.table(alternatives=args.alternatives))
+    if args.output:
+        print(f"wrote {fingering.write_musicxml(args.output)}")
+    if args.svg:
+        print(f"wrote {fingering.render_svg(args.svg)}")
     return EXIT_OK
 
 

@@ -219,7 +219,13 @@ struct Candidate {
 };
 
 /// Candidates and costs of one score under one model. The search runs over the notes in
-/// serial order: score order with each chord's notes lowest first.
+/// serial order: score order with each chord's notes lowest first (paper). Each note of a
+/// chord is played on the string above the previous one's, so a double stop takes
+/// neighbouring strings and a three- or four-note chord consecutive strings, broken from the
+/// bottom as violinists play them (2 + 1 or 2 + 2): each neighbouring pair sounds together, so
+/// its stopped notes share one frame and use distinct fingers, except one finger across two
+/// strings for a fifth; an open string in a chord keeps the hand's frame, and a shift into
+/// the chord has the time before it.
 class FingeringGraph {
  public:
   /// Throws std::invalid_argument for notes that are not physical (pitch no string can play,
@@ -245,11 +251,6 @@ class FingeringGraph {
   /// costs[b] = TransitionCost(k, a, b) + candidate(k + 1, b).unary for every candidate b of
   /// note k + 1 (`costs` holds candidate_count(k + 1) values): one step of every solver.
   void StepCosts(int k, int a, double* costs) const;
-
-  /// The shift term of TransitionCost(k, a, b) for a in frame `frame_a` and b in `frame_b`,
-  /// taking a open whenever note k has an open candidate (the cheaper case). Every other
-  /// transition term is >= 0, so this bounds TransitionCost from below (search heuristic).
-  double ShiftLowerBound(int k, int frame_a, int frame_b) const;
 
   const FingeringModel& model() const { return model_; }
 
@@ -278,8 +279,13 @@ class FingeringGraph {
   std::vector<int> order_;
   std::vector<int> offsets_;
   std::vector<Candidate> candidates_;
-  std::vector<Edge> edges_;  // edges_[k]: serial k -> k + 1
-  std::vector<char> has_open_;
+  // The fields StepCosts reads, one array each for its inner loop, and each note's distinct
+  // frames (note_frames_[frame_offsets_[k] ..]) with each candidate's index among them.
+  static constexpr int kMaxFrames = 64;  // more semitones than a fingerboard has
+  std::vector<uint8_t> hot_string_, hot_finger_, hot_semitones_, hot_frame_slot_;
+  std::vector<double> hot_unary_;
+  std::vector<int> note_frames_, frame_offsets_;
+  std::vector<Edge> edges_;            // edges_[k]: serial k -> k + 1
   std::vector<double> frame_x_m_;      // x of the stop `s` semitones up, s = 0 .. highest
   std::vector<double> posture_scale_;  // per frame: its semitone's length over first position's
   int highest_semitone_ = 0;
@@ -299,23 +305,25 @@ enum class FingeringStatus : int {
 
 struct FingeringSummary {
   FingeringStatus status = FingeringStatus::kInfeasible;
-  double lower_bound = 0.0;             ///< the heuristic's estimate at the start (initial cost)
+  double initial_cost = 0.0;            ///< the cheapest one-note prefix, where the search starts
   double total_cost = kInfiniteEffort;  ///< final cost: the optimum
   int64_t candidates = 0;               ///< nodes of the graph
   int64_t nodes_expanded = 0;           ///< prefixes taken off the queue and extended
-  int64_t nodes_generated = 0;          ///< prefixes put on the queue
-  int64_t duplicates_pruned = 0;        ///< prefixes dropped: a cheaper one reached the same state
-  int64_t peak_queue = 0;               ///< largest queue size
+  int64_t nodes_generated = 0;          ///< prefixes put on the queue (or made cheaper there)
+  /// Prefixes dropped because one at least as cheap already reached the same state (or the
+  /// step is impossible).
+  int64_t duplicates_pruned = 0;
+  int64_t peak_queue = 0;  ///< largest queue size
   /// Working memory of the solve at its peak (per-node arrays and the queue), bytes.
   int64_t peak_memory_bytes = 0;
 };
 
-/// Best-first search (A*) over fingering prefixes: a prefix is extended cheapest first (cost
-/// so far plus an admissible, consistent estimate of the rest: the cheapest way to go on
-/// counting only shifts and per-note efforts, computed backwards over frames); prefixes
-/// ending in the same candidate of the same note are duplicates and only the cheapest is
-/// kept, since the cost of the rest depends on nothing else. The first complete fingering
-/// taken off the queue has the minimum total effort. Memory: linear in the notes.
+/// Best-first search over fingering prefixes (paper section 8): the cheapest prefix is
+/// extended first, by every candidate of the next note; prefixes ending in the same candidate
+/// of the same note (the hand state the rest of the cost depends on) are duplicates, and
+/// only the cheapest is kept. Efforts are never negative, so the first complete fingering
+/// taken off the queue has the minimum total effort (uniform-cost search). Memory: linear in
+/// the notes (a few numbers per candidate).
 Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary = nullptr);
 
 /// The exact dynamic programme (Viterbi) over the same graph; the reference for the search.
