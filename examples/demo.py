@@ -1,24 +1,28 @@
-"""The demo behind `make demo`: runs the most complete pipeline the package has."""
+"""The demo behind `make demo`: the paper's piece 1, G major in broken octaves, read from
+MusicXML and fingered by the best-first search; the fingering table printed, the fingered
+score written back as MusicXML and rendered as SVG under out/."""
+
+from pathlib import Path
 
 import violinhand
 
-NOTE_NAMES = ["C", "C#", "D", "D#", "E", "F", "F#", "G", "G#", "A", "A#", "B"]
-
-
-def note_name(midi: int) -> str:
-    return f"{NOTE_NAMES[midi % 12]}{midi // 12 - 1}"
+EXAMPLES = Path(__file__).parent
+PIECE = EXAMPLES / "g_major_broken_octaves.musicxml"
+OUT = Path("out")
 
 
 def main() -> None:
-    violin = violinhand.Violin()
-    print("Where each note of G major (G3-G5) can be stopped on a 4/4 violin:")
-    print(f"{'note':>5}  {'string':>6}  {'semitones':>9}  {'from nut (mm)':>13}")
-    for midi in [55, 57, 59, 60, 62, 64, 66, 67, 69, 71, 72, 74, 76, 78, 79]:
-        for string, semitones in violin.placements(midi):
-            if semitones > 12:
-                continue
-            x_mm = 1000 * violin.stop_point(string, semitones).x_m
-            print(f"{note_name(midi):>5}  {'GDAE'[string]:>6}  {semitones:>9}  {x_mm:>13.1f}")
+    OUT.mkdir(exist_ok=True)
+    score = violinhand.load_score(PIECE)
+    fingering = violinhand.finger(score)
+    print(f"{PIECE.name}: {len(score)} notes")
+    print(fingering.table(alternatives=2))
+    written = [
+        fingering.write_musicxml(OUT / f"{PIECE.stem}.fingered.musicxml"),
+        fingering.render_svg(OUT / f"{PIECE.stem}.fingered.svg"),
+    ]
+    for path in written:
+        print(f"wrote {path}")
 
 
 if __name__ == "__main__":
