@@ -30,6 +30,7 @@ void BindHand(py::module_& m);
 void BindIk(py::module_& m);
 void BindFingering(py::module_& m);
 void BindWrist(py::module_& m);
+void BindMotion(py::module_& m);
 
 /// Shape as text, e.g. "(N, 3)", for error messages.
 std::string ShapeText(const py::array& array);

@@ -15,4 +15,5 @@ PYBIND11_MODULE(_core, m) {
   violinhand::bindings::BindFingering(m);
   violinhand::bindings::BindPowell(m);
   violinhand::bindings::BindWrist(m);
+  violinhand::bindings::BindMotion(m);
 }

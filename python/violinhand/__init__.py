@@ -2,6 +2,7 @@
 
 from violinhand._core import (
     G_TERM_NAMES,
+    BowOptions,
     Digit,
     FrameSolution,
     FrameSolver,
@@ -18,6 +19,8 @@ from violinhand._core import (
     PowellResult,
     PowellStatus,
     StopPoint,
+    SynthesisOptions,
+    TimelineOptions,
     Violin,
     WristObjective,
     WristOptions,
@@ -27,11 +30,14 @@ from violinhand._core import (
 from violinhand.api import finger
 from violinhand.fingering import Alternative, Fingering
 from violinhand.mlp_io import load_networks, save_networks
+from violinhand.performance import FINGER_STATES, Performance, PerformanceNotes
 from violinhand.score import Score, load_score
 
 __all__ = [
+    "FINGER_STATES",
     "G_TERM_NAMES",
     "Alternative",
+    "BowOptions",
     "Digit",
     "Fingering",
     "FrameSolution",
@@ -45,11 +51,15 @@ __all__ = [
     "IkSummary",
     "Mlp",
     "MlpTrainSummary",
+    "Performance",
+    "PerformanceNotes",
     "PlayingPose",
     "PowellResult",
     "PowellStatus",
     "Score",
     "StopPoint",
+    "SynthesisOptions",
+    "TimelineOptions",
     "Violin",
     "WristObjective",
     "WristOptions",

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Digit', 'FingeringGraph', 'FingeringOptions', 'FingeringSolution', 'FrameSolution', 'FrameSolver', 'G_TERM_NAMES', 'Hand', 'HandKinematics', 'HandSpan', 'HandSpanOptions', 'IkBatchResult', 'IkOptions', 'IkResult', 'IkStatus', 'IkSummary', 'Mlp', 'MlpTrainSummary', 'PlayingPose', 'PowellResult', 'PowellStatus', 'StopPoint', 'Violin', 'WristLikeProblem', 'WristObjective', 'WristOptions', 'bone_segments', 'fingering_hand_span', 'minimize_powell', 'position_number', 'skeleton_joint_parents', 'skeleton_joint_paths', 'skeleton_transforms']
+__all__: list[str] = ['BowOptions', 'Digit', 'FingeringGraph', 'FingeringOptions', 'FingeringSolution', 'FrameSolution', 'FrameSolver', 'G_TERM_NAMES', 'Hand', 'HandKinematics', 'HandSpan', 'HandSpanOptions', 'IkBatchResult', 'IkOptions', 'IkResult', 'IkStatus', 'IkSummary', 'Mlp', 'MlpTrainSummary', 'PlayingPose', 'PowellResult', 'PowellStatus', 'StopPoint', 'SynthesisOptions', 'TimelineOptions', 'Violin', 'WristLikeProblem', 'WristObjective', 'WristOptions', 'bone_segments', 'fingering_hand_span', 'minimize_powell', 'position_number', 'skeleton_joint_parents', 'skeleton_joint_paths', 'skeleton_transforms', 'synthesize']
 class PlayingPose:
     """
     Where the violin sits in the world (Y up, player facing +Z).
@@ -1330,6 +1330,156 @@ class FrameSolver:
         """
         Solve one frame.
         """
+class TimelineOptions:
+    """
+    Settings of the active-finger timeline (seconds, metres).
+    """
+    keep_fingers_down: bool
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first bad setting.
+        """
+    @property
+    def flight_arc_height_m(self) -> float:
+        ...
+    @flight_arc_height_m.setter
+    def flight_arc_height_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def hover_height_m(self) -> float:
+        ...
+    @hover_height_m.setter
+    def hover_height_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def idle_height_m(self) -> float:
+        ...
+    @idle_height_m.setter
+    def idle_height_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def min_sound_fraction(self) -> float:
+        ...
+    @min_sound_fraction.setter
+    def min_sound_fraction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def post_fly_lift_m(self) -> float:
+        ...
+    @post_fly_lift_m.setter
+    def post_fly_lift_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def post_fly_time_s(self) -> float:
+        ...
+    @post_fly_time_s.setter
+    def post_fly_time_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def push_time_s(self) -> float:
+        ...
+    @push_time_s.setter
+    def push_time_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def shift_speed_fraction(self) -> float:
+        ...
+    @shift_speed_fraction.setter
+    def shift_speed_fraction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class BowOptions:
+    """
+    Settings of the bowing (metres, seconds).
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first bad setting.
+        """
+    @property
+    def bow_length_m(self) -> float:
+        ...
+    @bow_length_m.setter
+    def bow_length_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def bridge_distance_m(self) -> float:
+        ...
+    @bridge_distance_m.setter
+    def bridge_distance_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def crossing_time_s(self) -> float:
+        ...
+    @crossing_time_s.setter
+    def crossing_time_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def hair_length_m(self) -> float:
+        ...
+    @hair_length_m.setter
+    def hair_length_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_bow_speed_mps(self) -> float:
+        ...
+    @max_bow_speed_mps.setter
+    def max_bow_speed_mps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class SynthesisOptions:
+    """
+    Settings of the synthesis: frame rate and each stage's options.
+    """
+    bow: BowOptions
+    timeline: TimelineOptions
+    wrist: WristOptions
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first bad setting.
+        """
+    @property
+    def fps(self) -> float:
+        """
+        Frames per second, (0, 1000].
+        """
+    @fps.setter
+    def fps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_refingerings(self) -> int:
+        ...
+    @max_refingerings.setter
+    def max_refingerings(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def settle_frames(self) -> int:
+        ...
+    @settle_frames.setter
+    def settle_frames(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def thumb_between_fingers(self) -> float:
+        ...
+    @thumb_between_fingers.setter
+    def thumb_between_fingers(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def thumb_slide_m(self) -> float:
+        ...
+    @thumb_slide_m.setter
+    def thumb_slide_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def wrist_top_turn_rate_rad_s(self) -> float:
+        ...
+    @wrist_top_turn_rate_rad_s.setter
+    def wrist_top_turn_rate_rad_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 def bone_segments(hand: Hand | None = None) -> dict:
     """
     The hand's visible body as rounded segments, each rigidly bound to one joint: a dict of 'name' (M names), 'joint' (M,) skeleton joint index, 'start' and 'end' (M, 3) in that joint's frame, metres, 'radius' (M, 2) radii at start and end, metres.
@@ -1357,6 +1507,10 @@ def skeleton_joint_paths(hand: Hand | None = None) -> list[str]:
 def skeleton_transforms(wrist_position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], wrist_orientation: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], finger_angles: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], thumb_angles: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], hand: Hand | None = None) -> dict:
     """
     Joint transforms of N poses by forward kinematics. In: wrist_position (N, 3) metres, violin frame; wrist_orientation (N, 4) unit quaternions w, x, y, z (violin <- hand); finger_angles (N, 4, 4) radians [MCP flexion, MCP abduction, PIP, DIP] per finger index..little; thumb_angles (N, 4) radians [CMC flexion, CMC abduction, MCP, IP]. Out, a dict: 'translations' (N, 21, 3) joint origins in the parent frame, metres; 'rotations' (N, 21, 4) parent <- joint quaternions w, x, y, z, each on the previous frame's hemisphere; 'skeleton_transforms' (N, 21, 4, 4) violin frame <- joint, p' = M @ p.
+    """
+def synthesize(pitch: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], onset_s: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], duration_s: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], velocity: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], chord: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], slur: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], score_string: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], score_finger: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], string: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], finger: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], position: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], hand_frame: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], options: SynthesisOptions | None = None, hand: Hand | None = None, violin: Violin | None = None, fingering_options: FingeringOptions | None = None, search_again: bool = True, progress: collections.abc.Callable[[int, int], None] | None = None) -> dict:
+    """
+    The optimisation mode: notes (M,) arrays (score: pitch, onset_s, duration_s, velocity, chord, slur, the score's own string/finger marks or -1; fingering: string, finger, position, hand_frame or -1) -> a dict of per-frame arrays (N frames at options.fps from time 0; shapes as in violinhand.Performance), per-note fingering ('notes') and diagnostics. With search_again, a frame that cannot be made feasible makes the fingering search forbid that placement and search again (fingering_options, None = the defaults); hand None = the adult hand; progress(done, total) is called now and then. Runs without the GIL.
     """
 G_TERM_NAMES: tuple = ('wrist_shift', 'wrist_rest', 'finger_crossing', 'friction_cone', 'collision', 'joint_limits', 'ik_residual')
 __version__: str = '0.1.0'

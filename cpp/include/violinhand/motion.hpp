@@ -2,4 +2,7 @@
 // frame (paper sections 4, 5, 7, 9). The parts live in violinhand/motion/*.hpp.
 #pragma once
 
+#include "violinhand/motion/bowing.hpp"
+#include "violinhand/motion/synthesis.hpp"
 #include "violinhand/motion/timeline.hpp"
+#include "violinhand/motion/wrist.hpp"

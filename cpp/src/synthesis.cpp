@@ -1,0 +1,360 @@
+#include "violinhand/motion/synthesis.hpp"
+
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+namespace violinhand {
+namespace {
+
+// An approach is planned at this share of the top speeds, so that the frames solved again
+// on the way, which keep near the plan but not on it, stay within them.
+constexpr double kApproachSpeedShare = 0.9;
+// Rounds of approaching a frame whose wrist lies beyond the top speeds.
+constexpr int kApproachRounds = 3;
+// Rounds of aiming the thumb at the neck point nearest to where its pad got.
+constexpr int kThumbRounds = 4;
+// Frames between two calls of the progress callback.
+constexpr int kProgressEvery = 32;
+// The wrist has settled when a further solve of the first frame moves it less than this.
+constexpr double kSettled_m = 1e-6;
+
+// How far apart two wrist states are: distance of the positions, angle between orientations.
+struct WristMove {
+  double distance_m = 0.0;
+  double turn_rad = 0.0;
+};
+WristMove MoveBetween(const WristState& a, const WristState& b) {
+  const double cosine = std::min(1.0, std::abs(glm::dot(a.orientation, b.orientation)));
+  return {glm::length(b.position - a.position), 2.0 * std::acos(cosine)};
+}
+
+// Pad of `digit` at free angles `angles` for a wrist, violin frame.
+glm::dvec3 DigitPad(const DigitModel& digit, const WristState& wrist,
+                    const std::array<double, 3>& angles) {
+  return wrist.position +
+         wrist.orientation *
+             (digit.base_position + digit.base_orientation * DigitPadInBase(digit, angles));
+}
+
+// Minimum of f over [lo, hi] by golden-section search (f with one minimum there); returns
+// the argument.
+template <typename F>
+double GoldenSection(double lo, double hi, double tolerance, const F& f) {
+  const double ratio = 0.5 * (std::sqrt(5.0) - 1.0);
+  double a = hi - ratio * (hi - lo), b = lo + ratio * (hi - lo);
+  double fa = f(a), fb = f(b);
+  while (hi - lo > tolerance) {
+    if (fa < fb) {
+      hi = b;
+      b = a;
+      fb = fa;
+      a = hi - ratio * (hi - lo);
+      fa = f(a);
+    } else {
+      lo = a;
+      a = b;
+      fa = fb;
+      b = lo + ratio * (hi - lo);
+      fb = f(b);
+    }
+  }
+  return 0.5 * (lo + hi);
+}
+
+// Point of the neck's surface nearest to `point` with x in [x_lo, x_hi]: round each cross
+// section (G-side edge 0 .. E-side edge pi) and along x, the distance has one minimum.
+glm::dvec3 NearestNeckPoint(const ViolinModel& violin, double x_lo, double x_hi,
+                            const glm::dvec3& point) {
+  const auto on_section = [&](double x) {
+    const double angle = GoldenSection(0.0, M_PI, 1e-6, [&](double a) {
+      return glm::length(NeckSurfacePoint(violin, x, a) - point);
+    });
+    return NeckSurfacePoint(violin, x, angle);
+  };
+  if (x_hi <= x_lo) return on_section(x_lo);
+  return on_section(GoldenSection(x_lo, x_hi, 1e-6,
+                                  [&](double x) { return glm::length(on_section(x) - point); }));
+}
+
+// The first frame at or before `last` whose targets differ between two timelines, or
+// last + 1 when none does.
+int FirstDifference(const Timeline& a, const Timeline& b, double fps, int last) {
+  for (int n = 0; n <= last; ++n) {
+    const FrameTargets ta = a.TargetsAt(n / fps), tb = b.TargetsAt(n / fps);
+    if (std::abs(ta.hand_position_x_m - tb.hand_position_x_m) > 1e-12 ||
+        ta.open_string_sounding != tb.open_string_sounding) {
+      return n;
+    }
+    for (int f = 0; f < kFingerCount; ++f) {
+      if (ta.state[f] != tb.state[f] || ta.string[f] != tb.string[f] ||
+          glm::length(ta.target[f] - tb.target[f]) > 1e-12) {
+        return n;
+      }
+    }
+  }
+  return last + 1;
+}
+
+void ResizeFrames(Performance& p, int frames) {
+  p.time_s.resize(frames);
+  p.poses.resize(frames);
+  p.fingertip_positions.resize(frames);
+  p.finger_states.resize(frames);
+  p.finger_notes.resize(frames);
+  p.thumb_positions.resize(frames);
+  p.bow.resize(frames);
+  p.g_terms.resize(frames);
+  p.evaluations.resize(frames);
+  p.iterations.resize(frames);
+  p.feasible.resize(frames);
+  p.thumb_residual_m.resize(frames);
+}
+
+}  // namespace
+
+void SynthesisOptions::Validate() const {
+  if (!(fps > 0.0 && fps <= 1000.0)) {
+    throw std::invalid_argument("fps must lie in (0, 1000], got " + std::to_string(fps));
+  }
+  if (!(thumb_between_fingers >= 0.0 && thumb_between_fingers <= 1.0)) {
+    throw std::invalid_argument("SynthesisOptions.thumb_between_fingers must lie in [0, 1], got " +
+                                std::to_string(thumb_between_fingers));
+  }
+  if (!(thumb_slide_m >= 0.0) || !std::isfinite(thumb_slide_m)) {
+    throw std::invalid_argument("SynthesisOptions.thumb_slide_m must be >= 0, got " +
+                                std::to_string(thumb_slide_m));
+  }
+  if (!(wrist_top_turn_rate_rad_s > 0.0) || !std::isfinite(wrist_top_turn_rate_rad_s)) {
+    throw std::invalid_argument("SynthesisOptions.wrist_top_turn_rate_rad_s must be > 0, got " +
+                                std::to_string(wrist_top_turn_rate_rad_s));
+  }
+  if (settle_frames < 0 || max_refingerings < 0) {
+    throw std::invalid_argument("SynthesisOptions.settle_frames and max_refingerings must be >= 0");
+  }
+  timeline.Validate();
+  bow.Validate();
+  wrist.Validate();
+  thumb_ik.Validate();
+}
+
+ThumbPlacement PlaceThumb(const HandModel& hand, const ViolinModel& violin,
+                          const SynthesisOptions& options, const WristState& wrist,
+                          double hand_position_x_m, const std::array<double, 3>& free_angles) {
+  const double first = FingerStopX(violin, hand_position_x_m, kIndex);
+  const double second = FingerStopX(violin, hand_position_x_m, kMiddle);
+  const double x = first + options.thumb_between_fingers * (second - first);
+  const DigitModel& thumb = hand.digits[kThumb];
+  ThumbPlacement placement;
+  placement.free_angles = free_angles;
+  glm::dvec3 aim = DigitPad(thumb, wrist, RelaxedAngles(thumb));
+  for (int round = 0; round < kThumbRounds; ++round) {
+    // First opposite the fingers; then, if the thumb falls short, wherever along its stretch
+    // of the neck it gets nearest.
+    const double slide = round == 0 ? 0.0 : options.thumb_slide_m;
+    placement.target = NearestNeckPoint(violin, x - slide, x + slide, aim);
+    SolveFingerIk(hand, wrist, kThumb, placement.target, options.thumb_ik, placement.free_angles);
+    placement.pad = DigitPad(thumb, wrist, placement.free_angles);
+    placement.residual_m = glm::length(placement.pad - placement.target);
+    if (placement.residual_m <= options.wrist.feasible_residual_m) break;
+    aim = placement.pad;
+  }
+  return placement;
+}
+
+Refingering SearchRefingering(const FingeringModel& model, std::vector<FingeringNote> score) {
+  struct Search {
+    FingeringModel model;
+    std::vector<FingeringNote> score;
+    std::vector<ForbiddenPlacement> forbidden;
+  };
+  auto search = std::make_shared<Search>(Search{model, std::move(score), {}});
+  return [search](int note, std::vector<FingeredNote>& notes) {
+    if (note < 0 || note >= static_cast<int>(notes.size()) ||
+        notes.size() != search->score.size()) {
+      throw std::out_of_range("refingering: note " + std::to_string(note) + " of " +
+                              std::to_string(notes.size()) + " notes, score of " +
+                              std::to_string(search->score.size()));
+    }
+    const FingeredNote& n = notes[note];
+    search->forbidden.push_back({note, {n.string, n.finger, n.position}});
+    const FingeringGraph graph(search->model, search->score, search->forbidden);
+    if (!graph.feasible()) return false;
+    FingeringSummary summary;
+    const Fingering fingering = SolveBestFirst(graph, &summary);
+    if (summary.status != FingeringStatus::kOptimal) return false;
+    for (size_t j = 0; j < notes.size(); ++j) {
+      notes[j].string = fingering.string[j];
+      notes[j].finger = fingering.finger[j];
+      notes[j].position = fingering.position[j];
+      notes[j].hand_frame = fingering.frame[j];
+    }
+    return true;
+  };
+}
+
+Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
+                       std::vector<FingeredNote> notes, const SynthesisOptions& options,
+                       const Refingering& refingering, const SynthesisProgress& progress) {
+  options.Validate();
+  if (notes.empty()) throw std::invalid_argument("notes must not be empty");
+  const std::vector<FingeredNote> first_fingering = notes;
+  Timeline timeline = BuildTimeline(violin, hand, notes, options.timeline);
+  const double fps = options.fps, dt = 1.0 / fps;
+  int frames = timeline.FrameCount(fps);
+
+  Performance p;
+  p.fps = fps;
+  ResizeFrames(p, frames);
+  FrameSolver solver(hand, violin, options.wrist);
+  const DigitModel& thumb = hand.digits[kThumb];
+
+  // The hand starts settled in the first frame's pose.
+  const FrameTargets start = timeline.TargetsAt(0.0);
+  HandPose previous = solver.RestPose(start.hand_position_x_m);
+  for (int k = 0; k < options.settle_frames; ++k) {
+    const HandPose settled = solver.Solve(start, previous, dt).pose;
+    const double moved = glm::length(settled.wrist.position - previous.wrist.position);
+    previous = settled;
+    if (moved < kSettled_m) break;
+  }
+  solver.Reset();
+
+  // Each frame's targets, kept for the frames a jump of the wrist makes the driver redo.
+  std::vector<FrameTargets> frame_targets(frames);
+  // Stores the solved frame n with the thumb placed on the neck.
+  const auto record = [&](int n, const FrameTargets& targets, FrameSolution& solution) {
+    HandPose& pose = solution.pose;
+    const ThumbPlacement thumb_placement =
+        PlaceThumb(hand, violin, options, pose.wrist, targets.hand_position_x_m,
+                   {pose.angles[kThumb][0], pose.angles[kThumb][1], pose.angles[kThumb][2]});
+    pose.angles[kThumb] = CoupledAngles(thumb, thumb_placement.free_angles);
+    frame_targets[n] = targets;
+    p.time_s[n] = targets.time_s;
+    p.poses[n] = pose;
+    p.fingertip_positions[n] = solution.pad_point;
+    p.finger_states[n] = targets.state;
+    p.finger_notes[n] = targets.note;
+    p.thumb_positions[n] = thumb_placement.pad;
+    p.thumb_residual_m[n] = thumb_placement.residual_m;
+    p.g_terms[n] = solution.g_terms;
+    p.evaluations[n] = solution.evaluations;
+    p.iterations[n] = solution.wrist_summary.iterations;
+    p.feasible[n] = solution.feasible ? 1 : 0;
+  };
+  // How far beyond the top speeds the wrist moves from one frame to the next: 1 at them.
+  const auto overspeed = [&](const WristState& from, const WristState& to) {
+    const WristMove move = MoveBetween(from, to);
+    return std::max(move.distance_m / (hand.wrist_top_speed_mps * dt),
+                    move.turn_rad / (options.wrist_top_turn_rate_rad_s * dt));
+  };
+  // The wrist moves no faster than the hand can: when the solved wrist lies further from the
+  // last one than the top speeds allow, the hand sets off in time instead: the frames before
+  // it are solved again with the wrist on its way there, a little below the top speeds.
+  // Kept only if it makes the fastest step of those frames slower and leaves every frame as
+  // feasible as it was.
+  const auto approach = [&](int n, int lengthen, FrameSolution& solution) -> bool {
+    if (!solution.feasible) return false;  // nothing to set off for
+    const WristState to = solution.pose.wrist;
+    const double jump = overspeed(p.poses[n - 1].wrist, to);
+    if (jump <= 1.0) return false;
+    // The fewest frames over which the wrist gets there from where it was, times `lengthen`.
+    int steps = 2;
+    while (steps < n && overspeed(p.poses[n - steps].wrist, to) > kApproachSpeedShare * steps) {
+      ++steps;
+    }
+    const int base = std::max(0, n - lengthen * steps);
+    double worst_before = jump;
+    for (int j = base + 1; j < n; ++j) {
+      worst_before = std::max(worst_before, overspeed(p.poses[j - 1].wrist, p.poses[j].wrist));
+    }
+    const WristState start = p.poses[base].wrist;
+    std::vector<FrameSolution> redone;
+    HandPose before = p.poses[base];
+    double worst_after = 0.0;
+    for (int j = base + 1; j <= n; ++j) {
+      // The wrist on the way (for the frame itself: the wrist it was solved with); where
+      // the fingers cannot follow that wrist, the frame is optimised again with its
+      // wrist-shift term anchored there.
+      const double u = static_cast<double>(j - base) / (n - base);
+      HandPose anchor = before;
+      anchor.wrist.position = start.position + u * (to.position - start.position);
+      anchor.wrist.orientation = glm::slerp(start.orientation, to.orientation, u);
+      redone.push_back(solver.SolveWithWrist(frame_targets[j], before, dt, anchor.wrist));
+      if (!redone.back().feasible) redone.back() = solver.Solve(frame_targets[j], anchor, dt);
+      const bool was_feasible = j < n ? p.feasible[j] != 0 : solution.feasible;
+      if (was_feasible && !redone.back().feasible) return false;
+      worst_after = std::max(worst_after, overspeed(before.wrist, redone.back().pose.wrist));
+      before = redone.back().pose;
+    }
+    if (worst_after >= worst_before) return false;
+    for (int j = base + 1; j < n; ++j) record(j, frame_targets[j], redone[j - base - 1]);
+    solution = redone.back();
+    ++p.approached_jumps;
+    return true;
+  };
+
+  for (int n = 0; n < frames;) {
+    const double t = n * dt;
+    FrameTargets targets = timeline.TargetsAt(t);
+    if (n > 0) {
+      // Flights start from where the fingertips really are.
+      bool replanned = false;
+      for (int f = 0; f < kFingerCount; ++f) {
+        if (!targets.pad_constrained[f]) {
+          replanned |= timeline.FollowFingertip(f, t, p.fingertip_positions[n - 1][f]);
+        }
+      }
+      if (replanned) targets = timeline.TargetsAt(t);
+    }
+    FrameSolution solution = solver.Solve(targets, previous, dt);
+
+    const int finger = solution.infeasible_finger;
+    if (!solution.feasible && refingering && p.refingerings < options.max_refingerings &&
+        finger >= 0 && targets.note[finger] >= 0) {
+      std::vector<FingeredNote> candidate = notes;
+      if (refingering(targets.note[finger], candidate)) {
+        ++p.refingerings;
+        Timeline replanned = BuildTimeline(violin, hand, candidate, options.timeline);
+        const int redo = FirstDifference(timeline, replanned, fps, n);
+        notes = std::move(candidate);
+        timeline = std::move(replanned);
+        frames = timeline.FrameCount(fps);
+        ResizeFrames(p, frames);
+        frame_targets.resize(frames);
+        if (redo <= n) {
+          // Redo the frames the new fingering changed, from the last one it kept.
+          n = redo;
+          previous =
+              n > 0 ? p.poses[n - 1] : solver.RestPose(timeline.TargetsAt(0.0).hand_position_x_m);
+          solver.Reset();
+          continue;
+        }
+      }
+    }
+    frame_targets[n] = targets;
+    // An approach may still leave a smaller jump: approach again, or over more frames.
+    for (int round = 0; n > 0 && round < kApproachRounds; ++round) {
+      if (!approach(n, 1, solution) && !approach(n, 2, solution)) break;
+    }
+    record(n, targets, solution);
+    previous = p.poses[n];
+    ++n;
+    if (progress && (n % kProgressEvery == 0 || n == frames)) progress(n, frames);
+  }
+
+  // The bow follows the final fingering's strings.
+  const Bowing bowing = PlanBowing(violin, notes, options.bow);
+  for (int n = 0; n < frames; ++n) p.bow[n] = bowing.At(violin, p.time_s[n]);
+  for (size_t j = 0; j < notes.size(); ++j) {
+    const FingeredNote &a = first_fingering[j], &b = notes[j];
+    if (a.string != b.string || a.finger != b.finger || a.position != b.position)
+      ++p.refingered_notes;
+  }
+  for (char feasible : p.feasible) p.infeasible_frames += feasible ? 0 : 1;
+  p.notes = std::move(notes);
+  return p;
+}
+
+}  // namespace violinhand
