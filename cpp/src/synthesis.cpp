@@ -310,11 +310,21 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
     }
     FrameSolution solution = solver.Solve(targets, previous, dt);
 
-    const int finger = solution.infeasible_finger;
-    if (!solution.feasible && refingering && p.refingerings < options.max_refingerings &&
-        finger >= 0 && targets.note[finger] >= 0) {
+    // A finger on the string that cannot reach its stop is the fingering's to change. A
+    // collision is not: in these frames it comes from a finger in the air next to a pressing
+    // one, which another fingering does not cure, only moves elsewhere.
+    int unreachable = -1;
+    for (int f = 0; f < kFingerCount && !solution.feasible; ++f) {
+      if (targets.pad_constrained[f] && targets.note[f] >= 0 &&
+          glm::length(solution.pad_point[f] - targets.target[f]) >
+              options.wrist.feasible_residual_m) {
+        unreachable = f;
+        break;
+      }
+    }
+    if (unreachable >= 0 && refingering && p.refingerings < options.max_refingerings) {
       std::vector<FingeredNote> candidate = notes;
-      if (refingering(targets.note[finger], candidate)) {
+      if (refingering(targets.note[unreachable], candidate)) {
         ++p.refingerings;
         Timeline replanned = BuildTimeline(violin, hand, candidate, options.timeline);
         const int redo = FirstDifference(timeline, replanned, fps, n);

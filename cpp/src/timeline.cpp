@@ -294,25 +294,60 @@ FingerSegment Segment(FingerState state, double start_s, double end_s, const glm
   return s;
 }
 
-// The pre-fly path from `from` to above the stop of `c`, bulging along the stop's normal;
-// its times are set by the caller.
-FingerSegment Flight(const glm::dvec3& from, const Contact& c, const TimelineOptions& options) {
-  const glm::dvec3 to = c.Hover(options.hover_height_m);
-  FingerSegment s = Segment(FingerState::kPreFly, 0.0, 0.0, from, to, c);
-  const glm::dvec3 chord = to - from;
+// Bulge of a flight's parabola: along the stop's normal made perpendicular to the chord, as
+// high as the options say for a flight across the strings and less the more the flight runs
+// along the normal (none straight down).
+void SetBulge(double arc_height_m, FingerSegment& s) {
+  const glm::dvec3 chord = s.to - (s.has_via ? s.via : s.from);
   const double length = glm::length(chord);
-  glm::dvec3 bulge = c.normal;
+  glm::dvec3 bulge = s.stop_normal;
   if (length > 0.0) bulge -= glm::dot(bulge, chord) / (length * length) * chord;
-  if (glm::length(bulge) > 1e-9) {
-    s.arc_direction = glm::normalize(bulge);
-    s.arc_height_m = options.flight_arc_height_m;
+  const double share = glm::length(bulge);  // sine of the angle between chord and normal
+  s.arc_height_m = share > 1e-9 ? share * arc_height_m : 0.0;
+  s.arc_direction = share > 1e-9 ? bulge / share : glm::dvec3(0.0);
+}
+
+// Points along a flight at which its path is checked against the instrument.
+constexpr int kRouteChecks = 24;
+// A flight that needs to round the fingerboard passes its edge this far out, metres.
+constexpr double kEdgeClearance_m = 0.005;
+
+// Routes a flight: the parabola from `from` if it stays outside the fingerboard and neck,
+// else first straight up beside the fingerboard's edge on the fingertip's side.
+void RouteFlight(const ViolinModel& violin, double arc_height_m, FingerSegment& s) {
+  s.has_via = false;
+  SetBulge(arc_height_m, s);
+  FingerSegment timed = s;
+  timed.start_s = 0.0;
+  timed.end_s = 1.0;
+  bool clear = true;
+  for (int i = 1; i < kRouteChecks && clear; ++i) {
+    clear =
+        SignedDistanceToInstrument(violin, SegmentPoint(timed, double(i) / kRouteChecks)) >= 0.0;
   }
+  if (clear) return;
+  const double x = std::max(s.from.x, 0.0);
+  const double side = s.from.y < 0.0 ? -1.0 : 1.0;
+  s.via = glm::dvec3(s.from.x, side * (0.5 * FingerboardWidth(violin, x) + kEdgeClearance_m),
+                     std::max(s.from.z, s.to.z));
+  s.has_via = true;
+  SetBulge(arc_height_m, s);
+}
+
+// The pre-fly path from `from` to above the stop of `c`, routed round the instrument; its
+// times are set by the caller.
+FingerSegment Flight(const ViolinModel& violin, const glm::dvec3& from, const Contact& c,
+                     const TimelineOptions& options) {
+  FingerSegment s =
+      Segment(FingerState::kPreFly, 0.0, 0.0, from, c.Hover(options.hover_height_m), c);
+  s.stop_normal = c.normal;
+  RouteFlight(violin, options.flight_arc_height_m, s);
   return s;
 }
 
 // Time a flight takes at the fingertip's top speed.
 double FlightTime(const FingerSegment& flight, double top_speed_mps) {
-  return FlightLength(flight.from, flight.to, flight.arc_height_m) / top_speed_mps;
+  return PathLength(flight) / top_speed_mps;
 }
 
 // Appends the flight to contact `c`, ending where its push starts. It starts when just
@@ -325,13 +360,14 @@ void AppendFlightTo(const Timeline& timeline, const Contact& c, double earliest_
   const double end_s = c.onset_s - c.push_time_s;
   if (!(end_s > earliest_s)) return;
   const double speed = timeline.fingertip_top_speed_mps;
-  double start_s = end_s - std::max(options.min_flight_time_s,
-                                    FlightTime(Flight(rest(end_s), c, options), speed));
+  double start_s =
+      end_s - std::max(options.min_flight_time_s,
+                       FlightTime(Flight(timeline.violin, rest(end_s), c, options), speed));
   for (const HandShift& shift : timeline.shifts) {
     if (shift.start_s < end_s && shift.end_s > start_s) start_s = std::min(start_s, shift.start_s);
   }
   start_s = std::max(start_s, earliest_s);
-  FingerSegment flight = Flight(rest(start_s), c, options);
+  FingerSegment flight = Flight(timeline.violin, rest(start_s), c, options);
   flight.start_s = std::max(
       earliest_s,
       std::min(start_s, end_s - std::max(options.min_flight_time_s, FlightTime(flight, speed))));
@@ -392,22 +428,39 @@ double FlightParameterAt(double c, double k, double s) {
 
 }  // namespace
 
+double PathLength(const FingerSegment& segment) {
+  if (segment.state != FingerState::kPreFly) return glm::length(segment.to - segment.from);
+  const glm::dvec3& start = segment.has_via ? segment.via : segment.from;
+  const double rise = segment.has_via ? glm::length(segment.via - segment.from) : 0.0;
+  return rise + FlightLength(start, segment.to, segment.arc_height_m);
+}
+
 glm::dvec3 SegmentPoint(const FingerSegment& segment, double time_s) {
   const double span = segment.end_s - segment.start_s;
   const double progress =
       span > 0.0 ? std::clamp((time_s - segment.start_s) / span, 0.0, 1.0) : 1.0;
   if (segment.state == FingerState::kSound) return segment.from;
-  if (segment.state != FingerState::kPreFly || segment.arc_height_m <= 0.0) {
+  if (segment.state != FingerState::kPreFly) {
     return segment.from + progress * (segment.to - segment.from);
   }
-  const double c = glm::length(segment.to - segment.from);
+  // At constant speed along the rise to `via` (if any), then the parabola.
+  double s = progress * PathLength(segment);
+  glm::dvec3 start = segment.from;
+  if (segment.has_via) {
+    const double rise = glm::length(segment.via - segment.from);
+    if (s < rise) return segment.from + (s / rise) * (segment.via - segment.from);
+    s -= rise;
+    start = segment.via;
+  }
+  const double c = glm::length(segment.to - start);
   const double k = 4.0 * segment.arc_height_m;
-  const double u =
-      c < 1e-15
-          ? progress
-          : FlightParameterAt(
-                c, k, progress * FlightLength(segment.from, segment.to, segment.arc_height_m));
-  return segment.from + u * (segment.to - segment.from) + k * u * (1.0 - u) * segment.arc_direction;
+  if (k <= 0.0 || c < 1e-15) {
+    const double length = FlightLength(start, segment.to, segment.arc_height_m);
+    const double u = length > 0.0 ? s / length : 1.0;
+    return start + u * (segment.to - start) + k * u * (1.0 - u) * segment.arc_direction;
+  }
+  const double u = FlightParameterAt(c, k, s);
+  return start + u * (segment.to - start) + k * u * (1.0 - u) * segment.arc_direction;
 }
 
 Timeline BuildTimeline(const ViolinModel& violin, const HandModel& hand,
@@ -426,6 +479,8 @@ Timeline BuildTimeline(const ViolinModel& violin, const HandModel& hand,
       runs.empty() ? StopDistance(violin, kFirstPositionSemitone) : runs.front().x_m;
   timeline.shifts = BuildShifts(hand, runs, options, contacts);
   timeline.fingertip_top_speed_mps = hand.fingertip_top_speed_mps;
+  timeline.flight_arc_height_m = options.flight_arc_height_m;
+  timeline.violin = violin;
 
   std::array<std::vector<Contact*>, kFingerCount> by_finger;
   for (Contact& c : contacts) by_finger[c.finger].push_back(&c);
@@ -438,7 +493,7 @@ Timeline BuildTimeline(const ViolinModel& violin, const HandModel& hand,
     for (size_t i = 1; i < list.size(); ++i) {
       Contact& c1 = *list[i - 1];
       Contact& c2 = *list[i];
-      const double flight_s = FlightTime(Flight(c1.Hover(hover), c2, options), top_speed);
+      const double flight_s = FlightTime(Flight(violin, c1.Hover(hover), c2, options), top_speed);
       const double needed_s = c1.pull_time_s + flight_s + c2.push_time_s;
       if (c2.onset_s - c1.end_s >= needed_s) continue;
       c1.end_s = std::min(
@@ -474,7 +529,8 @@ Timeline BuildTimeline(const ViolinModel& violin, const HandModel& hand,
           point.x += timeline.HandPositionAt(t) - timeline.HandPositionAt(post_end_s);
           return point;
         };
-        const double idle_flight_s = FlightTime(Flight(rest(push_start_s), c, options), top_speed);
+        const double idle_flight_s =
+            FlightTime(Flight(violin, rest(push_start_s), c, options), top_speed);
         if (push_start_s - free_start_s >= options.post_fly_time_s + idle_flight_s) {
           if (options.post_fly_time_s > 0.0) {
             out.push_back(
@@ -575,25 +631,15 @@ bool Timeline::FollowFingertip(int finger, double time_s, const glm::dvec3& pad)
       return false;
     FingerSegment from_pad = *after;
     from_pad.from = pad;
-    const double needed_s =
-        FlightLength(pad, from_pad.to, from_pad.arc_height_m) / fingertip_top_speed_mps;
+    RouteFlight(violin, flight_arc_height_m, from_pad);
+    const double needed_s = PathLength(from_pad) / fingertip_top_speed_mps;
     if (std::min(after->start_s, after->end_s - needed_s) > time_s) return false;
     flight = &*after;
   }
   flight->start_s = std::min(time_s, flight->end_s);
   flight->from = pad;
   flight->anchored = true;
-  const glm::dvec3 chord = flight->to - flight->from;
-  const double length = glm::length(chord);
-  if (flight->arc_height_m > 0.0 && length > 0.0) {
-    const glm::dvec3 bulge =
-        flight->arc_direction - glm::dot(flight->arc_direction, chord) / (length * length) * chord;
-    if (glm::length(bulge) > 1e-9) {
-      flight->arc_direction = glm::normalize(bulge);
-    } else {
-      flight->arc_height_m = 0.0;
-    }
-  }
+  RouteFlight(violin, flight_arc_height_m, *flight);
   return true;
 }
 

@@ -110,8 +110,13 @@ TEST(Timeline, PreFlyStartsWhenJustEnoughTimeRemainsAtTopSpeed) {
   const StopPoint cs5 = StopPointOf(violin, kStringA, 4);
   const glm::dvec3 from = b4.pad_target + options.hover_height_m * b4.surface_normal;
   const glm::dvec3 to = cs5.pad_target + options.hover_height_m * cs5.surface_normal;
-  const double length =
-      ParabolaLengthBySimpson(glm::length(to - from), options.flight_arc_height_m);
+  // The flight runs across the stop's normal (nearly: the string rises toward the bridge),
+  // so it bulges by the full arc height times the sine of the angle between them.
+  const glm::dvec3 along = glm::normalize(to - from);
+  const double sine = glm::length(glm::cross(along, cs5.surface_normal));
+  EXPECT_GT(sine, 0.999);
+  const double arc_m = sine * options.flight_arc_height_m;
+  const double length = ParabolaLengthBySimpson(glm::length(to - from), arc_m);
   const double flight_s = length / hand.fingertip_top_speed_mps;
   // About 32 mm from one hover point to the next, 6 mm bulge: some 35 ms at 1 m/s.
   EXPECT_NEAR(glm::length(to - from), 0.0317, 5e-4);
@@ -121,7 +126,8 @@ TEST(Timeline, PreFlyStartsWhenJustEnoughTimeRemainsAtTopSpeed) {
   EXPECT_NEAR(flight->start_s, 1.5 - options.push_time_s - flight_s, 1e-9);
   EXPECT_LT(glm::length(flight->from - from), 1e-12);
   EXPECT_LT(glm::length(flight->to - to), 1e-12);
-  EXPECT_NEAR(FlightLength(from, to, options.flight_arc_height_m), length, 1e-12);
+  EXPECT_NEAR(FlightLength(from, to, arc_m), length, 1e-12);
+  EXPECT_NEAR(flight->arc_height_m, arc_m, 1e-15);
 
   // At constant speed: every small step covers top speed x time; the apex bulges by h.
   const int steps = 400;
@@ -131,10 +137,9 @@ TEST(Timeline, PreFlyStartsWhenJustEnoughTimeRemainsAtTopSpeed) {
     const double t = flight->start_s + i * dt;
     const glm::dvec3 a = SegmentPoint(*flight, t), b = SegmentPoint(*flight, t + dt);
     EXPECT_NEAR(glm::length(b - a) / dt, hand.fingertip_top_speed_mps, 2e-3);
-    const glm::dvec3 chord = glm::normalize(to - from);
-    largest_bulge = std::max(largest_bulge, glm::length(glm::cross(a - from, chord)));
+    largest_bulge = std::max(largest_bulge, glm::length(glm::cross(a - from, along)));
   }
-  EXPECT_NEAR(largest_bulge, options.flight_arc_height_m, 1e-6);
+  EXPECT_NEAR(largest_bulge, arc_m, 1e-6);
   // With the default minimum a short flight takes 0.1 s, slower than the top speed.
   const Timeline paced =
       BuildTimeline(violin, hand, {Note(0.0, 0.5, kStringA, 2, 1), Note(1.5, 0.5, kStringA, 4, 1)},
@@ -351,6 +356,35 @@ TEST(Timeline, FlightsStartFromTheRealFingertip) {
   EXPECT_FALSE(early.FollowFingertip(kMiddle, planned->end_s - needed_s - 0.01, far));
   EXPECT_TRUE(early.FollowFingertip(kMiddle, planned->end_s - needed_s + 1e-4, far));
   EXPECT_EQ(early.TargetsAt(planned->end_s - needed_s + 2e-4).state[kMiddle], FingerState::kPreFly);
+}
+
+TEST(Timeline, AFlightFromUnderTheNeckGoesRoundTheFingerboard) {
+  // A fingertip curled under the neck on the G side, flying to C#6 on the E string.
+  Timeline timeline = Build({Note(1.0, 0.5, kStringE, 4, 1)});
+  const FingerSegment* flight = FindSegment(timeline, kIndex, FingerState::kPreFly);
+  ASSERT_NE(flight, nullptr);
+  const ViolinModel violin;
+  const glm::dvec3 under_neck(0.030, -0.019, -0.040);
+  ASSERT_LT(SignedDistanceToInstrument(violin, 0.5 * (under_neck + flight->to)), 0.0);
+  const double t = flight->start_s;
+  EXPECT_TRUE(timeline.FollowFingertip(kIndex, t, under_neck));
+  EXPECT_TRUE(flight->has_via);
+  EXPECT_LT(flight->via.y, -0.5 * FingerboardWidth(violin, under_neck.x));
+  for (int i = 0; i <= 200; ++i) {
+    const glm::dvec3 point = SegmentPoint(*flight, t + i * (flight->end_s - t) / 200);
+    EXPECT_GE(SignedDistanceToInstrument(violin, point), 0.0) << "step " << i;
+  }
+  EXPECT_NEAR(PathLength(*flight),
+              glm::length(flight->via - under_neck) +
+                  FlightLength(flight->via, flight->to, flight->arc_height_m),
+              1e-15);
+  // Straight down onto the stop there is nothing to bulge round.
+  Timeline above = Build({Note(1.0, 0.5, kStringE, 4, 1)});
+  const FingerSegment* drop = FindSegment(above, kIndex, FingerState::kPreFly);
+  const StopPoint stop = StopPointOf(violin, kStringE, 4);
+  EXPECT_TRUE(above.FollowFingertip(kIndex, drop->start_s, drop->to + 0.02 * stop.surface_normal));
+  EXPECT_FALSE(drop->has_via);
+  EXPECT_LT(drop->arc_height_m, 1e-12);
 }
 
 // The paper's Table 1 piece 1 (G major in broken octaves) with its published fingering, even

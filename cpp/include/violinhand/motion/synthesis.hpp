@@ -1,8 +1,8 @@
 // The synthesis driver of the optimisation mode: a fingered score -> the active-finger
 // timeline -> per frame the wrist and finger solve -> the thumb on the neck -> the bow ->
-// a Performance. When a frame cannot be made feasible it asks the fingering search for
-// another fingering with that placement forbidden and redoes the frames that changed
-// (paper section 3).
+// a Performance. When a frame cannot be made feasible because a finger cannot reach its
+// stop, it asks the fingering search for another fingering with that placement forbidden
+// and redoes the frames that changed (paper section 3).
 #pragma once
 
 #include <array>

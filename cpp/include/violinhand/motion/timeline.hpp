@@ -105,10 +105,16 @@ struct FingerSegment {
   double end_s = 0.0;
   glm::dvec3 from{0.0};  ///< pad point at start_s, violin frame
   glm::dvec3 to{0.0};    ///< pad point at end_s
-  /// Pre-fly only: unit direction of the parabola's bulge (perpendicular to to - from) and
-  /// its height.
+  /// Pre-fly only: a flight that would pass through the fingerboard or the neck (a fingertip
+  /// resting under the neck) first rises straight to `via`, beside the fingerboard's edge,
+  /// and flies on from there.
+  bool has_via = false;
+  glm::dvec3 via{0.0};
+  /// Pre-fly only: unit direction of the parabola's bulge (perpendicular to its chord, from
+  /// `from` or `via` to `to`), its height, and the stop's surface normal it derives from.
   glm::dvec3 arc_direction{0.0};
   double arc_height_m = 0.0;
+  glm::dvec3 stop_normal{0.0, 0.0, 1.0};
   int string = -1;  ///< string under the finger (the lower one for a fifth)
   int note = -1;    ///< the score note of the stop this segment belongs to
   /// Pre-fly only: re-planned from the fingertip's real position (Timeline::FollowFingertip).
@@ -134,6 +140,8 @@ struct Timeline {
   std::array<std::vector<std::array<double, 2>>, kStringCount> open_intervals;
   double end_s = 0.0;  ///< when the last note has ended and the last finger is idle again
   double fingertip_top_speed_mps = 0.0;  ///< the hand's: the speed of every flight
+  double flight_arc_height_m = 0.0;      ///< TimelineOptions': the bulge of every flight
+  ViolinModel violin;                    ///< the instrument flights are routed around
 
   /// Targets at `time_s`, a pure function of time.
   FrameTargets TargetsAt(double time_s) const;
@@ -171,8 +179,11 @@ Timeline BuildTimeline(const ViolinModel& violin, const HandModel& hand,
 /// Arc length of a pre-fly parabola from `from` to `to` bulging by `arc_height_m`.
 double FlightLength(const glm::dvec3& from, const glm::dvec3& to, double arc_height_m);
 
+/// Length of a segment's path, metres: a pre-fly's rise to `via` and its parabola.
+double PathLength(const FingerSegment& segment);
+
 /// Point of a segment at `time_s` (clamped to the segment): linear for push, pull and
-/// post-fly; the parabola at constant speed for pre-fly; the stop for sound.
+/// post-fly; for pre-fly its path at constant speed; the stop for sound.
 glm::dvec3 SegmentPoint(const FingerSegment& segment, double time_s);
 
 }  // namespace violinhand
