@@ -27,7 +27,7 @@ from violinhand._core import (
     __version__,
     minimize_powell,
 )
-from violinhand.api import finger
+from violinhand.api import animate, finger
 from violinhand.fingering import Alternative, Fingering
 from violinhand.mlp_io import load_networks, save_networks
 from violinhand.performance import FINGER_STATES, Performance, PerformanceNotes
@@ -64,6 +64,7 @@ __all__ = [
     "WristObjective",
     "WristOptions",
     "__version__",
+    "animate",
     "finger",
     "load_networks",
     "load_score",

@@ -2,13 +2,26 @@
 
 from __future__ import annotations
 
+import contextlib
+import math
+import numbers
 import os
-from collections.abc import Iterable
+import time
+from collections.abc import Callable, Iterable, Iterator
 from typing import Any
 
+from tqdm import tqdm
+
+from violinhand import _core, usd
 from violinhand._core import Hand, Violin
 from violinhand.fingering import Fingering, _Request, forbidden_from, options_from, solve
+from violinhand.performance import Performance
 from violinhand.score import Score, load_score
+
+# The ways animate() finds the wrist in each frame.
+MODES = ("optimize",)
+# The highest frame rate animate() accepts: beyond it a frame is shorter than a millisecond.
+MAX_FPS = 1000.0
 
 
 def finger(
@@ -40,18 +53,133 @@ def finger(
     """
     if not isinstance(score, Score):
         score = load_score(score)
-    if hand is None:
-        hand = Hand.adult()
-    elif not isinstance(hand, Hand):
-        if isinstance(hand, bool) or not isinstance(hand, (int, float)):
-            raise ValueError(f"hand must be a Hand or a size factor, got {hand!r}")
-        hand = Hand.adult(float(hand))
     request = _Request(
         score=score,
-        hand=hand,
+        hand=_hand_from(hand),
         violin=violin if violin is not None else Violin(),
         options=options_from(options),
         method=method,
         forbidden=forbidden_from(forbid),
     )
     return solve(request)
+
+
+def animate(
+    score: Score | str | os.PathLike | Any,
+    output: str | os.PathLike | None = None,
+    fps: float = 60,
+    mode: str = "optimize",
+    part: str | int | None = None,
+    tempo: float | None = None,
+    hand: Hand | float | None = None,
+    progress: bool = True,
+) -> Performance:
+    """A violinist's left hand and bow playing `score`, frame by frame.
+
+    Args:
+        score: a Score, or anything `load_score` reads (a path, a music21 stream,
+            "corpus:<name>"); `part` and `tempo` as for load_score (with a Score, `tempo`
+            re-times it: quarter notes per minute).
+        output: also write the performance as USD there (.usda, .usdc, .usdz).
+        fps: frames per second, in (0, 1000].
+        mode: "optimize": the wrist of every frame by Powell's method on the evaluation
+            function G (paper section 5).
+        hand: a Hand, a size factor for the adult hand, or None for the adult hand.
+        progress: show a progress bar (tqdm, on standard error).
+
+    Returns:
+        The Performance: per-frame arrays, the fingering played (the search's, with any
+        placement the motion could not play searched again) and diagnostics.
+
+    Raises:
+        ValueError: a bad argument (before any work), or a score that cannot be played.
+    """
+    fps = _positive(fps, "fps", upper=MAX_FPS)
+    if tempo is not None:
+        tempo = _positive(tempo, "tempo")
+    if mode not in MODES:
+        known = ", ".join(repr(m) for m in MODES)
+        raise ValueError(f"mode must be one of {known}, got {mode!r}")
+    hand = _hand_from(hand)
+    if output is not None:
+        usd.check_output_path(output)
+    if isinstance(score, Score):
+        if tempo is not None:
+            score = Score.from_notes(
+                score.pitch,
+                score.onset,
+                score.duration,
+                tempo=tempo,
+                velocity=score.velocity,
+                slur=score.slur,
+                string=score.string,
+                finger=score.finger,
+            )
+    else:
+        score = load_score(score, part=part, tempo=tempo)
+    if len(score) == 0:
+        raise ValueError("the score has no notes to animate")
+    fingering = finger(score, hand=hand)
+    options = _core.SynthesisOptions()
+    options.fps = fps
+    started = time.perf_counter()
+    with _progress_bar(progress) as report:
+        arrays = _core.synthesize(
+            pitch=score.pitch,
+            onset_s=score.onset_s,
+            duration_s=score.duration_s,
+            velocity=score.velocity,
+            chord=score.chord,
+            slur=score.slur,
+            score_string=score.string,
+            score_finger=score.finger,
+            string=fingering.string,
+            finger=fingering.finger,
+            position=fingering.position,
+            hand_frame=fingering.frame,
+            options=options,
+            hand=hand,
+            progress=report,
+        )
+    performance = Performance(arrays, compute_s=time.perf_counter() - started)
+    if output is not None:
+        performance.write_usd(output, hand=hand)
+    return performance
+
+
+def _hand_from(hand: Hand | float | None) -> Hand:
+    """A Hand from a Hand, a size factor of the adult hand, or None (the adult hand)."""
+    if hand is None:
+        return Hand.adult()
+    if isinstance(hand, Hand):
+        return hand
+    if isinstance(hand, bool) or not isinstance(hand, (int, float)):
+        raise ValueError(f"hand must be a Hand or a size factor, got {hand!r}")
+    return Hand.adult(float(hand))
+
+
+def _positive(value: Any, name: str, upper: float | None = None) -> float:
+    """`value` as a float; ValueError unless it is a finite number > 0 (and <= upper)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name} must be a number, got {value!r}")
+    number = float(value)
+    if not (math.isfinite(number) and number > 0.0 and (upper is None or number <= upper)):
+        limit = f" and at most {upper:g}" if upper is not None else ""
+        raise ValueError(f"{name} must be a finite number > 0{limit}, got {value!r}")
+    return number
+
+
+@contextlib.contextmanager
+def _progress_bar(enabled: bool) -> Iterator[Callable[[int, int], None] | None]:
+    """A callback (frames done, frames in all) driving a tqdm bar, or None when disabled."""
+    if not enabled:
+        yield None
+        return
+    with tqdm(total=0, unit="frame", desc="animate", leave=False) as bar:
+
+        def report(done: int, total: int) -> None:
+            if bar.total != total:
+                bar.reset(total=total)
+            bar.update(done - bar.n)
+
+        yield report

@@ -1,0 +1,178 @@
+"""violinhand.animate() end to end (score -> fingering -> motion -> Performance [-> USD]) and the
+physical checks of the motion on a real part: the first 16 bars of the first violin of
+Mozart's quartet K. 155 from music21's corpus. Every check uses the instrument's and the
+hand's own geometry through the bindings, not the motion code."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from music21 import corpus
+
+import violinhand
+from violinhand import _core
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+# A pad's soft tissue yields half a millimetre: the tolerance of every contact check.
+CONTACT_TOLERANCE_M = 0.0005
+
+
+@pytest.fixture(scope="module")
+def quartet() -> violinhand.Score:
+    excerpt = corpus.parse("mozart/k155/movement1").measures(1, 16)
+    return violinhand.load_score(excerpt, part="violin i")
+
+
+@pytest.fixture(scope="module")
+def quartet_performance(quartet: violinhand.Score) -> violinhand.Performance:
+    return violinhand.animate(quartet, fps=60, progress=False)
+
+
+def held_stops(performance: violinhand.Performance) -> np.ndarray:
+    """(M, 3) the point each note's finger holds: its stop's pad target, or for one finger
+    across two strings (a fifth) the point between the two."""
+    violin = violinhand.Violin()
+    notes = performance.notes
+    stops = np.zeros((len(notes), 3))
+    for j in range(len(notes)):
+        if notes.finger[j] > 0:
+            semitones = int(notes.pitch[j]) - violin.open_pitch_midi[int(notes.string[j])]
+            stops[j] = violin.stop_point(int(notes.string[j]), semitones).pad_target
+    held = stops.copy()
+    for j in range(len(notes)):
+        partners = np.flatnonzero(
+            (notes.onset_s == notes.onset_s[j]) & (notes.finger == notes.finger[j])
+        )
+        if notes.finger[j] > 0 and len(partners) == 2:
+            held[j] = stops[partners].mean(axis=0)
+    return held
+
+
+def test_every_sounding_pad_is_on_its_stop_and_arrives_at_the_onset(
+    quartet_performance: violinhand.Performance,
+) -> None:
+    p = quartet_performance
+    held = held_stops(p)
+    sound = p.finger_states == violinhand.FINGER_STATES.index("sound")
+    frames, fingers = np.nonzero(sound)
+    errors = np.linalg.norm(
+        p.fingertip_positions[frames, fingers] - held[p.finger_notes[frames, fingers]], axis=1
+    )
+    assert errors.max() <= CONTACT_TOLERANCE_M
+    stopped = np.flatnonzero(p.notes.finger > 0)
+    arrival = np.ceil(p.notes.onset_s[stopped] * p.fps - 1e-9).astype(int)
+    pads = p.fingertip_positions[arrival, p.notes.finger[stopped] - 1]
+    assert np.linalg.norm(pads - held[stopped], axis=1).max() <= CONTACT_TOLERANCE_M
+
+
+def test_joints_stay_in_their_ranges_and_passive_fingertips_off_the_instrument(
+    quartet_performance: violinhand.Performance,
+) -> None:
+    p = quartet_performance
+    hand = violinhand.Hand.adult()
+    violin = violinhand.Violin()
+    angles = np.concatenate([p.finger_angles, p.thumb_angles[:, None]], axis=1)
+    for d, digit in enumerate(hand.digits):
+        free = angles[:, d, :3]
+        assert np.all(free >= np.asarray(digit.lower_limits) - 1e-9), digit.name
+        assert np.all(free <= np.asarray(digit.upper_limits) + 1e-9), digit.name
+        np.testing.assert_allclose(angles[:, d, 3], digit.flexion3_ratio * angles[:, d, 2])
+    kinematics = hand.forward_kinematics(p.wrist_position, p.wrist_orientation, angles)
+    pads = np.asarray(kinematics.pad_points)[:, :4]
+    normals = np.asarray(kinematics.pad_normals)[:, :4]
+    passive = np.isin(
+        p.finger_states,
+        [violinhand.FINGER_STATES.index(s) for s in ("idle", "pre_fly", "post_fly")],
+    )
+    radius = np.array([hand.digits[f].pad_radius_m for f in range(4)])
+    centres = (pads - radius[None, :, None] * normals)[passive]
+    radii = np.broadcast_to(radius, passive.shape)[passive]
+    depth = radii - violin.signed_distance(centres)
+    for s in range(4):
+        nut = violin.string_point(s, 0.0)
+        direction = violin.string_direction(s)
+        along = (centres - nut) @ direction
+        gap = np.linalg.norm(centres - nut - along[:, None] * direction, axis=1)
+        depth = np.maximum(depth, radii + 0.5 * violin.string_diameter_m[s] - gap)
+    assert depth.max() <= CONTACT_TOLERANCE_M
+
+
+def test_the_wrist_keeps_to_its_top_speeds(quartet_performance: violinhand.Performance) -> None:
+    p = quartet_performance
+    hand = violinhand.Hand.adult()
+    speed = np.linalg.norm(np.diff(p.wrist_position, axis=0), axis=1) * p.fps
+    assert speed.max() <= hand.wrist_top_speed_mps
+    cosine = np.abs(np.sum(p.wrist_orientation[1:] * p.wrist_orientation[:-1], axis=1))
+    turn = 2.0 * np.arccos(np.minimum(cosine, 1.0)) * p.fps
+    assert turn.max() <= _core.SynthesisOptions().wrist_top_turn_rate_rad_s
+
+
+def test_the_bow_reverses_exactly_at_bow_changes_and_stays_on_its_hair(
+    quartet: violinhand.Score, quartet_performance: violinhand.Performance
+) -> None:
+    p = quartet_performance
+    assert p.bow_position.min() >= 0.0 and p.bow_position.max() <= 1.0
+    onsets = np.unique(quartet.onset_s)
+    slur_of = {o: quartet.slur[quartet.onset_s == o].max() for o in onsets}
+    changes = [
+        b
+        for a, b in zip(onsets[:-1], onsets[1:], strict=True)
+        if slur_of[b] < 0 or slur_of[b] != slur_of[a]
+    ]
+    v = p.bow_velocity
+    reversal = v[1:] * v[:-1] < 0.0
+    at_change = np.zeros(len(p) - 1, dtype=bool)
+    for t in changes:
+        at_change[np.searchsorted(p.time, t) - 1] = True
+    assert not np.any(reversal & ~at_change)
+    assert np.all(reversal | ~at_change | (v[:-1] == 0.0))
+
+
+def test_animate_plays_the_papers_piece_and_writes_usd(tmp_path: Path) -> None:
+    output = tmp_path / "piece1.usda"
+    p = violinhand.animate(
+        EXAMPLES / "g_major_broken_octaves.musicxml", output=output, fps=30, progress=False
+    )
+    assert output.is_file()
+    assert len(p.notes) == 16
+    assert p.fps == 30.0
+    assert p.infeasible_frames == 0
+    np.testing.assert_allclose(np.diff(p.time), 1.0 / 30.0)
+    # The fingering played is the search's: Table 1 of the paper.
+    fingering = violinhand.finger(EXAMPLES / "g_major_broken_octaves.musicxml")
+    if p.refingered_notes == 0:
+        np.testing.assert_array_equal(p.notes.finger, fingering.finger)
+        np.testing.assert_array_equal(p.notes.string, fingering.string)
+
+
+@pytest.mark.parametrize(
+    ("arguments", "message"),
+    [
+        ({"fps": 0}, "fps"),
+        ({"fps": -5}, "fps"),
+        ({"fps": math.nan}, "fps"),
+        ({"fps": 1001}, "fps"),
+        ({"fps": "60"}, "fps"),
+        ({"tempo": 0}, "tempo"),
+        ({"tempo": math.inf}, "tempo"),
+        ({"mode": "nn"}, "mode"),
+        ({"mode": "fast"}, "mode"),
+        ({"output": "piece.txt"}, "usda"),
+    ],
+)
+def test_bad_arguments_are_value_errors_before_any_work(arguments: dict, message: str) -> None:
+    score = violinhand.Score.from_notes([67, 69], [0.0, 1.0], [1.0, 1.0], tempo=72)
+    with pytest.raises(ValueError, match=message):
+        violinhand.animate(score, progress=False, **arguments)
+
+
+def test_a_score_can_be_retimed_and_animated_from_notes() -> None:
+    score = violinhand.Score.from_notes([67, 69, 71, 72], [0, 1, 2, 3], [1, 1, 1, 1], tempo=60)
+    slow = violinhand.animate(score, fps=20, progress=False)
+    fast = violinhand.animate(score, fps=20, tempo=120, progress=False)
+    np.testing.assert_allclose(slow.notes.onset_s, [0, 1, 2, 3])
+    np.testing.assert_allclose(fast.notes.onset_s, [0, 0.5, 1, 1.5])
+    assert len(fast) < len(slow)
