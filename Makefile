@@ -82,6 +82,7 @@ bench: install cpp-test
 	build/cpp/violinhand_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
 	  --benchmark_out=bench/results_cpp.json --benchmark_out_format=json
 	$(BIN)/python bench/usd_speed.py
+	$(BIN)/python bench/animate_speed.py
 	$(BIN)/python bench/mlp_vs_torch.py
 	$(BIN)/python bench/ik_vs_scipy.py
 	$(BIN)/python bench/compare.py

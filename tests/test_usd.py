@@ -1,9 +1,11 @@
 """The USD writer, checked by USD itself: its validators, its skeleton evaluation (UsdSkel),
-its skinning queries and its transform evaluation, on performances built by forward
-kinematics (tests/fk_performance.py)."""
+its skinning queries and its transform evaluation, on the performance violinhand.animate()
+makes of the paper's piece 1 and on one built by forward kinematics alone
+(tests/fk_performance.py), whose every fingertip is known without the motion code."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -15,11 +17,23 @@ from fk_performance import fk_performance
 from violinhand import usd
 
 FINGER_NAMES = ["index", "middle", "ring", "little"]
+PIECE_1 = Path(__file__).resolve().parent.parent / "examples" / "g_major_broken_octaves.musicxml"
+
+
+def animated(hand: violinhand.Hand | None = None) -> violinhand.Performance:
+    """The paper's piece 1 (G major in broken octaves) as violinhand.animate() plays it."""
+    return violinhand.animate(PIECE_1, hand=hand, progress=False)
+
+
+@pytest.fixture(scope="module", params=["animate", "fk"])
+def make_performance(request) -> Callable[[], object]:
+    """Makes the performance afresh on each call (the same input each time)."""
+    return animated if request.param == "animate" else fk_performance
 
 
 @pytest.fixture(scope="module")
-def performance():
-    return fk_performance()
+def performance(make_performance):
+    return make_performance()
 
 
 @pytest.fixture(scope="module")
@@ -89,9 +103,10 @@ def test_every_stopped_note_is_under_its_fingertip(stage, performance) -> None:
     _check_fingertips_on_contacts(stage, performance)
 
 
-def test_a_smaller_hand_plays_the_same_notes(tmp_path) -> None:
+@pytest.mark.parametrize("make", [animated, fk_performance], ids=["animate", "fk"])
+def test_a_smaller_hand_plays_the_same_notes(make, tmp_path) -> None:
     hand = violinhand.Hand.adult(0.8)
-    performance = fk_performance(hand=hand)
+    performance = make(hand=hand)
     stage = Usd.Stage.Open(str(usd.write_usd(performance, tmp_path / "small.usda", hand=hand)))
     _check_fingertips_on_contacts(stage, performance)
     _, query = _skeleton_query(stage)
@@ -101,15 +116,22 @@ def test_a_smaller_hand_plays_the_same_notes(tmp_path) -> None:
     assert np.linalg.norm(rest[pip][3, :3]) == pytest.approx(0.8 * 0.0398, abs=1e-6)
 
 
+def _notes(stage: Usd.Stage) -> dict[str, np.ndarray]:
+    """The notes recorded on the stage's default prim, by name (onset, finger, contact...)."""
+    root = stage.GetDefaultPrim()
+    return {
+        name: np.array(root.GetAttribute(f"{usd.NOTES_NAMESPACE}{name}").Get())
+        for name in ("onset", "duration", "pitch", "string", "finger", "position", "contact")
+    }
+
+
 def _check_fingertips_on_contacts(stage: Usd.Stage, performance) -> None:
     _, query = _skeleton_query(stage)
     assert query.GetAnimQuery(), "the animation is bound"
     joints = [str(j).rsplit("/", 1)[-1] for j in query.GetJointOrder()]
-    notes_prim = stage.GetDefaultPrim()
-    contact = np.array(notes_prim.GetAttribute("violinhand:notes:contact").Get())
-    finger = np.array(notes_prim.GetAttribute("violinhand:notes:finger").Get())
-    onset = np.array(notes_prim.GetAttribute("violinhand:notes:onset").Get())
-    duration = np.array(notes_prim.GetAttribute("violinhand:notes:duration").Get())
+    notes = _notes(stage)
+    contact, finger = notes["contact"], notes["finger"]
+    onset, duration = notes["onset"], notes["duration"]
     violin = violinhand.Violin()
     to_world = violin.violin_to_world()
     checked = 0
@@ -128,15 +150,30 @@ def _check_fingertips_on_contacts(stage: Usd.Stage, performance) -> None:
 
 
 def test_open_string_contact_is_on_the_string_under_the_hair(stage, performance) -> None:
-    contact = np.array(stage.GetDefaultPrim().GetAttribute("violinhand:notes:contact").Get())
+    """An open string's contact lies on the string's centre line where the hair, resting on
+    the string, crosses it: the hair's line passes within the string's radius of it, and the
+    shortest way from the contact to the hair is square to the string."""
+    notes = _notes(stage)
     violin = violinhand.Violin()
     from_world = np.linalg.inv(violin.violin_to_world())
-    for i in np.flatnonzero(performance.notes.finger == 0):
-        local = from_world[:3, :3] @ contact[i] + from_world[:3, 3]
+    open_notes = np.flatnonzero(notes["finger"] == 0)
+    assert open_notes.size > 0
+    for i in open_notes:
+        local = from_world[:3, :3] @ notes["contact"][i] + from_world[:3, 3]
         string = performance.notes.string[i]
-        # On the string's centre line, where the fixture's bow crosses it.
-        x = violin.string_length_m - 0.025
-        np.testing.assert_allclose(local, violin.string_point(string, x), atol=1e-9)
+        nut = violin.string_point(string, 0.0)
+        direction = violin.string_direction(string)
+        along = (local - nut) @ direction
+        assert 0.0 < along < violin.string_length_m
+        np.testing.assert_allclose(local, nut + along * direction, atol=1e-9)
+        frame = round((notes["onset"][i] + 0.5 * notes["duration"][i]) * performance.fps)
+        pose = performance.bow_pose[frame]
+        hair_origin, hair_direction = pose[:3, 3], pose[:3, 0]
+        offset = local - hair_origin
+        to_hair = (offset @ hair_direction) * hair_direction - offset
+        radius = 0.5 * violin.string_diameter_m[string]
+        assert np.linalg.norm(to_hair) <= radius + 5e-5
+        assert abs(to_hair @ direction) < 1e-9
 
 
 def test_time_codes_are_the_frames(stage, performance) -> None:
@@ -252,9 +289,9 @@ def test_binary_and_packaged_stages_play_the_same(performance, stage, tmp_path, 
     np.testing.assert_allclose(np.array(wa), np.array(wb), atol=1e-12)
 
 
-def test_same_input_gives_identical_bytes(performance, tmp_path) -> None:
+def test_same_input_gives_identical_bytes(performance, make_performance, tmp_path) -> None:
     first = usd.write_usd(performance, tmp_path / "first.usda").read_bytes()
-    second = usd.write_usd(fk_performance(), tmp_path / "second.usda").read_bytes()
+    second = usd.write_usd(make_performance(), tmp_path / "second.usda").read_bytes()
     assert first == second
 
 

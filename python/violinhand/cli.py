@@ -10,11 +10,14 @@ only ever written atomically, so an interrupted run leaves none half-written.
 from __future__ import annotations
 
 import argparse
+import inspect
 import sys
+import time
 from collections.abc import Callable, Sequence
 from typing import NoReturn
 
-from violinhand.api import finger
+from violinhand._core import Hand
+from violinhand.api import MODES, animate, finger
 from violinhand.files import check_output_path
 from violinhand.score import DEFAULT_TOP_PITCH, Score, load_score
 
@@ -139,6 +142,57 @@ def _run_finger(args: argparse.Namespace) -> int:
         print(f"wrote {fingering.write_musicxml(args.output)}")
     if args.svg:
         print(f"wrote {fingering.render_svg(args.svg)}")
+    return EXIT_OK
+
+
+def _configure_animate(parser: argparse.ArgumentParser) -> None:
+    add_score_arguments(parser)
+    parser.add_argument(
+        "-o", "--output", required=True, help="the USD stage to write: .usda, .usdc or .usdz"
+    )
+    parser.add_argument("--fps", type=float, default=60.0, help="frames per second (default 60)")
+    default_mode = inspect.signature(animate).parameters["mode"].default
+    parser.add_argument(
+        "--mode",
+        choices=MODES,
+        default=default_mode,
+        help=f"how the wrist is found in each frame (default {default_mode})",
+    )
+    parser.add_argument(
+        "--hand-size", type=float, default=1.0, help="the adult hand scaled (default 1)"
+    )
+    parser.add_argument(
+        "--preview", help="also draw a contact sheet of the hand at every note group (.png)"
+    )
+    parser.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
+
+
+@command("animate", "animate a score: the left hand and bow as a USD stage", _configure_animate)
+def _run_animate(args: argparse.Namespace) -> int:
+    from violinhand import preview, usd
+
+    started = time.perf_counter()
+    # Every output is checked before the work.
+    usd.check_output_path(args.output)
+    if args.preview:
+        check_output_path(args.preview, preview.IMAGE_EXTENSIONS)
+    hand = Hand.adult(args.hand_size)
+    performance = animate(
+        score_from_arguments(args),
+        output=args.output,
+        fps=args.fps,
+        hand=hand,
+        mode=args.mode,
+        progress=not args.quiet,
+    )
+    written = [args.output]
+    if args.preview:
+        written.append(str(preview.contact_sheet(performance, args.preview, hand=hand)))
+    if not args.quiet:
+        print(
+            f"{performance.summary()}; wrote {' and '.join(written)}"
+            f" ({time.perf_counter() - started:.2f} s in all)"
+        )
     return EXIT_OK
 
 

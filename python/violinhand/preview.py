@@ -29,6 +29,7 @@ from violinhand import _core, files, geometry
 from violinhand.usd import COLOURS, PerformanceLike
 
 __all__ = [
+    "IMAGE_EXTENSIONS",
     "STATE_NAMES",
     "contact_sheet",
     "ffmpeg_available",
@@ -59,6 +60,7 @@ SHEET_COLUMNS = 6
 # Strings are drawn wider than they are so that they show at preview resolution.
 DRAWN_STRING_WIDTH_M = 0.0009
 VIDEO_FPS = 30
+IMAGE_EXTENSIONS = (".png", ".svg", ".pdf", ".jpg")
 
 
 def note_name(midi: int) -> str:
@@ -233,7 +235,7 @@ def contact_sheet(
     the hand on the fingerboard from the player's eyes at the middle of the group's first
     note, captioned with note, string and finger, and position. PNG (or any format matplotlib
     writes, by extension)."""
-    target = files.check_output_path(path, (".png", ".svg", ".pdf", ".jpg"))
+    target = files.check_output_path(path, IMAGE_EXTENSIONS)
     groups = _note_groups(performance)
     if not groups:
         raise ValueError("the performance has no notes to show")
@@ -293,7 +295,7 @@ def fingertip_plot(
 ) -> Path:
     """Each fingertip's height over the strings against time, one panel per finger, shaded
     by its state, with the fingering (finger, string, position) under the time axis."""
-    target = files.check_output_path(path, (".png", ".svg", ".pdf", ".jpg"))
+    target = files.check_output_path(path, IMAGE_EXTENSIONS)
     time = np.asarray(performance.time, dtype=np.float64)
     states = np.asarray(performance.finger_states)
     heights_mm = 1000.0 * fingertip_heights(performance, violin)
