@@ -7,6 +7,10 @@
 // the digit has in-plane coordinates u (along the abducted +X) and w (dorsal, +Z); in the base
 // frame it is (u cos(abduction), u sin(abduction), w). Ry(phi) turns +X to (cos phi, 0,
 // -sin phi): flexion curls the digit toward the palm.
+//
+// The chain is split in two so that whole-hand forward kinematics can take the cosines and
+// sines of all digits in one vectorised pass: ChainAngles gives the angles, EvaluatePlanarDigit
+// the rest from their cosines and sines.
 #pragma once
 
 #include <cmath>
@@ -14,6 +18,10 @@
 #include "violinhand/hand.hpp"
 
 namespace violinhand::internal {
+
+/// The angles of one digit's chain: the abduction, the cumulative flexions phi_0..2, and the
+/// pad normal's in-plane angle.
+enum ChainAngle { kAbduction, kPhi0, kPhi1, kPhi2, kPadNormal, kChainAngleCount };
 
 /// A digit's chain in the abducted plane, for one set of joint angles.
 template <typename T>
@@ -26,44 +34,56 @@ struct PlanarDigit {
   T u[3], w[3];
   /// Pad point and the pad's outward unit normal, in-plane.
   T pad_u, pad_w, normal_u, normal_w;
-  /// sin and cos of the pad angle: the pad's direction (sin, 0, -cos) in the distal frame.
-  double sin_pad, cos_pad;
 };
 
-/// Evaluates the chain for the four stored angles (flexion 1, abduction 1, flexion 2,
+/// The chain's angles for the four stored joint angles (flexion 1, abduction 1, flexion 2,
+/// flexion 3), radians. The pad direction (sin p, 0, -cos p) of the distal frame, p =
+/// pad_angle_rad, turned by Ry(phi_2) is in-plane (sin(p - phi_2), -cos(p - phi_2)).
+template <typename T>
+void ChainAngles(const DigitModel& digit, const T& flexion1, const T& abduction1, const T& flexion2,
+                 const T& flexion3, T angles[kChainAngleCount]) {
+  angles[kAbduction] = abduction1;
+  angles[kPhi0] = flexion1;
+  angles[kPhi1] = flexion1 + flexion2;
+  angles[kPhi2] = angles[kPhi1] + flexion3;
+  angles[kPadNormal] = digit.pad_angle_rad - angles[kPhi2];
+}
+
+/// Evaluates the chain from the cosines and sines of its ChainAngles.
+template <typename T>
+void EvaluatePlanarDigit(const DigitModel& digit, const T cosines[kChainAngleCount],
+                         const T sines[kChainAngleCount], PlanarDigit<T>& c) {
+  c.cos_abduction = cosines[kAbduction];
+  c.sin_abduction = sines[kAbduction];
+  T u(0.0), w(0.0);
+  for (int k = 0; k < 3; ++k) {
+    c.cos_phi[k] = cosines[kPhi0 + k];
+    c.sin_phi[k] = sines[kPhi0 + k];
+    u += digit.segment_length_m[k] * c.cos_phi[k];
+    w -= digit.segment_length_m[k] * c.sin_phi[k];
+    c.u[k] = u;
+    c.w[k] = w;
+  }
+  c.normal_u = sines[kPadNormal];
+  c.normal_w = -cosines[kPadNormal];
+  c.pad_u = u + digit.pad_radius_m * c.normal_u;
+  c.pad_w = w + digit.pad_radius_m * c.normal_w;
+}
+
+/// Evaluates the chain for the four stored joint angles (flexion 1, abduction 1, flexion 2,
 /// flexion 3), radians.
 template <typename T>
 void EvaluatePlanarDigit(const DigitModel& digit, const T& flexion1, const T& abduction1,
                          const T& flexion2, const T& flexion3, PlanarDigit<T>& c) {
   using std::cos;
   using std::sin;
-  // Inputs and constants in locals first: stores into `c` could alias them, and a reload
-  // between sin(x) and cos(x) keeps the compiler from fusing the two into one sincos.
-  const T abduction = abduction1;
-  const T phi[3] = {flexion1, flexion1 + flexion2, flexion1 + flexion2 + flexion3};
-  const double length[3] = {digit.segment_length_m[0], digit.segment_length_m[1],
-                            digit.segment_length_m[2]};
-  const double pad_angle = digit.pad_angle_rad;
-  const double pad_radius = digit.pad_radius_m;
-  c.cos_abduction = cos(abduction);
-  c.sin_abduction = sin(abduction);
-  T u(0.0), w(0.0);
-  for (int k = 0; k < 3; ++k) {
-    c.cos_phi[k] = cos(phi[k]);
-    c.sin_phi[k] = sin(phi[k]);
-    u += length[k] * c.cos_phi[k];
-    w -= length[k] * c.sin_phi[k];
-    c.u[k] = u;
-    c.w[k] = w;
+  T angles[kChainAngleCount], cosines[kChainAngleCount], sines[kChainAngleCount];
+  ChainAngles(digit, flexion1, abduction1, flexion2, flexion3, angles);
+  for (int k = 0; k < kChainAngleCount; ++k) {
+    cosines[k] = cos(angles[k]);
+    sines[k] = sin(angles[k]);
   }
-  // The pad direction (sin p, 0, -cos p) of the distal frame, p = pad_angle_rad, turned by
-  // Ry(phi_2): in-plane (sin(p - phi_2), -cos(p - phi_2)).
-  c.sin_pad = std::sin(pad_angle);
-  c.cos_pad = std::cos(pad_angle);
-  c.normal_u = c.sin_pad * c.cos_phi[2] - c.cos_pad * c.sin_phi[2];
-  c.normal_w = -(c.cos_pad * c.cos_phi[2] + c.sin_pad * c.sin_phi[2]);
-  c.pad_u = u + pad_radius * c.normal_u;
-  c.pad_w = w + pad_radius * c.normal_w;
+  EvaluatePlanarDigit(digit, cosines, sines, c);
 }
 
 /// Pad point of `digit` in its base frame for free angles (flexion 1, abduction 1, flexion 2),

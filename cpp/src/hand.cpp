@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "digit_chain.hpp"
+#include "sincos.hpp"
 
 namespace violinhand {
 namespace {
@@ -176,13 +177,21 @@ glm::dvec3 DigitPadInBase(const DigitModel& digit, const std::array<double, 3>& 
 }
 
 void ForwardKinematics(const HandModel& hand, const HandPose& pose, HandData& data) {
+  // Every digit's chain angles first, so that their cosines and sines come from one loop.
+  constexpr int kAngles = internal::kChainAngleCount;
+  double angles[kDigitCount * kAngles], cosines[kDigitCount * kAngles],
+      sines[kDigitCount * kAngles];
+  for (int d = 0; d < kDigitCount; ++d) {
+    const auto& q = pose.angles[d];
+    internal::ChainAngles(hand.digits[d], q[0], q[1], q[2], q[3], angles + d * kAngles);
+  }
+  internal::SinCosMany(kDigitCount * kAngles, angles, cosines, sines);
   const glm::dmat3 wrist_rotation = glm::mat3_cast(pose.wrist.orientation);
   data.joint_world[0] = {wrist_rotation, pose.wrist.position};
   for (int d = 0; d < kDigitCount; ++d) {
     const DigitModel& digit = hand.digits[d];
-    const auto& q = pose.angles[d];
     internal::PlanarDigit<double> c;
-    internal::EvaluatePlanarDigit(digit, q[0], q[1], q[2], q[3], c);
+    internal::EvaluatePlanarDigit(digit, cosines + d * kAngles, sines + d * kAngles, c);
     // The abducted base frame in the violin frame, m Rz(abduction); its +X and +Z span the
     // digit's plane.
     const glm::dmat3 m = wrist_rotation * glm::mat3_cast(digit.base_orientation);
