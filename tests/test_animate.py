@@ -1,7 +1,7 @@
 """violinhand.animate() end to end (score -> fingering -> motion -> Performance [-> USD]) and the
-physical checks of the motion on a real part: the first 16 bars of the first violin of
-Mozart's quartet K. 155 from music21's corpus. Every check uses the instrument's and the
-hand's own geometry through the bindings, not the motion code."""
+physical checks of the motion on the paper's two pieces and on a real part: the first 16 bars
+of the first violin of Mozart's quartet K. 155 from music21's corpus. Every check uses the
+instrument's and the hand's own geometry through the bindings, not the motion code."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from music21 import corpus
+from scipy.spatial.distance import cdist
 
 import violinhand
 from violinhand import _core
@@ -18,17 +19,24 @@ from violinhand import _core
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 # A pad's soft tissue yields half a millimetre: the tolerance of every contact check.
 CONTACT_TOLERANCE_M = 0.0005
+# Half the width of a phalanx's bone: shafts are 7-10 mm wide in adults (proximal phalanges
+# 8-10 mm, distal 7-8 mm; radiographic hand anthropometry). Neighbouring fingers may press
+# their soft tissue together, never their bones.
+PHALANX_BONE_RADIUS_M = 0.0035
+
+
+@pytest.fixture(scope="module", params=["paper piece 1", "paper piece 2", "mozart k155"])
+def piece(request: pytest.FixtureRequest) -> violinhand.Score:
+    if request.param == "mozart k155":
+        excerpt = corpus.parse("mozart/k155/movement1").measures(1, 16)
+        return violinhand.load_score(excerpt, part="violin i")
+    name = {"paper piece 1": "g_major_broken_octaves", "paper piece 2": "g_major_broken_thirds"}
+    return violinhand.load_score(EXAMPLES / f"{name[request.param]}.musicxml")
 
 
 @pytest.fixture(scope="module")
-def quartet() -> violinhand.Score:
-    excerpt = corpus.parse("mozart/k155/movement1").measures(1, 16)
-    return violinhand.load_score(excerpt, part="violin i")
-
-
-@pytest.fixture(scope="module")
-def quartet_performance(quartet: violinhand.Score) -> violinhand.Performance:
-    return violinhand.animate(quartet, fps=60, progress=False)
+def performance(piece: violinhand.Score) -> violinhand.Performance:
+    return violinhand.animate(piece, fps=60, progress=False)
 
 
 def held_stops(performance: violinhand.Performance) -> np.ndarray:
@@ -52,9 +60,9 @@ def held_stops(performance: violinhand.Performance) -> np.ndarray:
 
 
 def test_every_sounding_pad_is_on_its_stop_and_arrives_at_the_onset(
-    quartet_performance: violinhand.Performance,
+    performance: violinhand.Performance,
 ) -> None:
-    p = quartet_performance
+    p = performance
     held = held_stops(p)
     sound = p.finger_states == violinhand.FINGER_STATES.index("sound")
     frames, fingers = np.nonzero(sound)
@@ -69,9 +77,9 @@ def test_every_sounding_pad_is_on_its_stop_and_arrives_at_the_onset(
 
 
 def test_joints_stay_in_their_ranges_and_passive_fingertips_off_the_instrument(
-    quartet_performance: violinhand.Performance,
+    performance: violinhand.Performance,
 ) -> None:
-    p = quartet_performance
+    p = performance
     hand = violinhand.Hand.adult()
     violin = violinhand.Violin()
     angles = np.concatenate([p.finger_angles, p.thumb_angles[:, None]], axis=1)
@@ -100,8 +108,47 @@ def test_joints_stay_in_their_ranges_and_passive_fingertips_off_the_instrument(
     assert depth.max() <= CONTACT_TOLERANCE_M
 
 
-def test_the_wrist_keeps_to_its_top_speeds(quartet_performance: violinhand.Performance) -> None:
-    p = quartet_performance
+def finger_bone_samples(
+    performance: violinhand.Performance, samples_per_bone: int = 41
+) -> np.ndarray:
+    """(N, 4, 3 * samples_per_bone, 3) points along each finger's three bones (MCP to PIP,
+    PIP to DIP, DIP to the fingertip's centre) in every frame, from the hand's own forward
+    kinematics."""
+    hand = violinhand.Hand.adult()
+    p = performance
+    angles = np.concatenate([p.finger_angles, p.thumb_angles[:, None]], axis=1)
+    kinematics = hand.forward_kinematics(p.wrist_position, p.wrist_orientation, angles)
+    joints = np.asarray(kinematics.joint_world)[..., :3, 3]
+    names = hand.joint_names
+    t = np.linspace(0.0, 1.0, samples_per_bone)[None, :, None]
+    fingers = []
+    for f in range(4):
+        digit = hand.digits[f]
+        mcp, pip, dip = (joints[:, names.index(f"{digit.name}_{j}")] for j in ("mcp", "pip", "dip"))
+        centre = (
+            np.asarray(kinematics.pad_points)[:, f]
+            - digit.pad_radius_m * np.asarray(kinematics.pad_normals)[:, f]
+        )
+        bones = [
+            a[:, None] + (b - a)[:, None] * t for a, b in ((mcp, pip), (pip, dip), (dip, centre))
+        ]
+        fingers.append(np.concatenate(bones, axis=1))
+    return np.stack(fingers, axis=1)
+
+
+def test_neighbouring_fingers_never_press_bone_into_bone(
+    performance: violinhand.Performance,
+) -> None:
+    # Dense samples along the bones: the closest sampled pair overestimates the bones' true
+    # distance by well under 0.1 mm at these spacings (1 mm or less along a bone).
+    points = finger_bone_samples(performance)
+    for f in range(3):
+        closest = min(cdist(frame[f], frame[f + 1]).min() for frame in points)
+        assert closest >= 2.0 * PHALANX_BONE_RADIUS_M, (f, closest)
+
+
+def test_the_wrist_keeps_to_its_top_speeds(performance: violinhand.Performance) -> None:
+    p = performance
     hand = violinhand.Hand.adult()
     speed = np.linalg.norm(np.diff(p.wrist_position, axis=0), axis=1) * p.fps
     assert speed.max() <= hand.wrist_top_speed_mps
@@ -111,12 +158,12 @@ def test_the_wrist_keeps_to_its_top_speeds(quartet_performance: violinhand.Perfo
 
 
 def test_the_bow_reverses_exactly_at_bow_changes_and_stays_on_its_hair(
-    quartet: violinhand.Score, quartet_performance: violinhand.Performance
+    piece: violinhand.Score, performance: violinhand.Performance
 ) -> None:
-    p = quartet_performance
+    p = performance
     assert p.bow_position.min() >= 0.0 and p.bow_position.max() <= 1.0
-    onsets = np.unique(quartet.onset_s)
-    slur_of = {o: quartet.slur[quartet.onset_s == o].max() for o in onsets}
+    onsets = np.unique(piece.onset_s)
+    slur_of = {o: piece.slur[piece.onset_s == o].max() for o in onsets}
     changes = [
         b
         for a, b in zip(onsets[:-1], onsets[1:], strict=True)
