@@ -9,6 +9,8 @@
 #include <cmath>
 #include <vector>
 
+#include "wrist_geometry.hpp"
+
 namespace violinhand {
 namespace {
 
@@ -115,26 +117,6 @@ std::vector<FingeredNote> DoubleStopsAndRepeats() {
   return notes;
 }
 
-// Closest distance between segments [p1, q1] and [p2, q2] (Ericson, Real-Time Collision
-// Detection, 5.1.9), written here again on purpose: the checks share no geometry with the
-// solver they check.
-double SegmentDistance(const glm::dvec3& p1, const glm::dvec3& q1, const glm::dvec3& p2,
-                       const glm::dvec3& q2) {
-  const glm::dvec3 d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
-  const double a = glm::dot(d1, d1), e = glm::dot(d2, d2), f = glm::dot(d2, r);
-  const double c = glm::dot(d1, r), b = glm::dot(d1, d2), denom = a * e - b * b;
-  double s = denom > 1e-18 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
-  double t = (b * s + f) / e;
-  if (t < 0.0) {
-    t = 0.0;
-    s = std::clamp(-c / a, 0.0, 1.0);
-  } else if (t > 1.0) {
-    t = 1.0;
-    s = std::clamp((b - c) / a, 0.0, 1.0);
-  }
-  return glm::length((p1 + s * d1) - (p2 + t * d2));
-}
-
 // The stop the note's finger holds: its own, or for a fifth the point between the two.
 glm::dvec3 HeldStop(const ViolinModel& violin, const std::vector<FingeredNote>& notes, int j) {
   const auto stop = [&](int k) {
@@ -193,8 +175,9 @@ Physics Check(const Performance& p, const HandModel& hand, const ViolinModel& vi
         const glm::dvec3 centre = data.pad_point[f] - radius * data.pad_normal[f];
         double depth = radius - SignedDistanceToInstrument(violin, centre);
         for (int s = 0; s < kStringCount; ++s) {
-          const double gap = SegmentDistance(centre, centre, StringPoint(violin, s, 0.0),
-                                             StringPoint(violin, s, violin.string_length_m));
+          const double gap =
+              internal::SegmentDistance(centre, centre, StringPoint(violin, s, 0.0),
+                                        StringPoint(violin, s, violin.string_length_m));
           depth = std::max(depth, radius + 0.5 * violin.string_diameter_m[s] - gap);
         }
         r.passive_penetration_m = std::max(r.passive_penetration_m, depth);
@@ -213,7 +196,7 @@ Physics Check(const Performance& p, const HandModel& hand, const ViolinModel& vi
             glm::dvec3 a, b, c, d;
             segment(f, i, a, b);
             segment(g, j, c, d);
-            const double overlap = 2.0 * kBoneRadius_m - SegmentDistance(a, b, c, d);
+            const double overlap = 2.0 * kBoneRadius_m - internal::SegmentDistance(a, b, c, d);
             if (overlap > r.finger_overlap_m) {
               r.finger_overlap_m = overlap;
               r.overlap_frame = n;
