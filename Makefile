@@ -28,7 +28,7 @@ CMAKE_CPP_FLAGS := -G Ninja -DCMAKE_MAKE_PROGRAM=$(abspath $(BIN)/ninja) \
 
 .PHONY: demo test bench deps install blender cpp-test cpp-test-sanitized py-test lint stubs clean
 
-demo: install
+demo: install blender
 	$(BIN)/python examples/demo.py
 
 test: install cpp-test cpp-test-sanitized py-test

@@ -1,4 +1,5 @@
-"""Blender, a second and independent program, imports our stage and plays the score.
+"""Blender, a second and independent program, imports the stage violinhand.animate() writes
+for the paper's piece 1 and plays the score.
 
 Blender's USD importer builds an armature from the UsdSkel skeleton and bakes the animation
 into keys; we read the bones back from Blender's evaluated pose. Needs a Python with bpy
@@ -7,9 +8,10 @@ into keys; we read the bones back from Blender's evaluated pose. Needs a Python 
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
-import sys
+import subprocess
 from pathlib import Path
 
 import matplotlib.image
@@ -17,12 +19,12 @@ import numpy as np
 import pytest
 from pxr import Usd, UsdGeom, UsdShade
 
-sys.path.insert(0, str(Path(__file__).parent))
-from fk_performance import fk_performance  # noqa: E402
-from violinhand import cli, render  # noqa: E402
-from violinhand.usd import write_usd  # noqa: E402
+import violinhand
+from violinhand import cli, render
 
 FINGER_NAMES = ["index", "middle", "ring", "little"]
+PIECE_1 = Path(__file__).resolve().parent.parent / "examples" / "g_major_broken_octaves.musicxml"
+FPS = 30
 
 pytestmark = pytest.mark.skipif(
     not (os.environ.get(render.ENVIRONMENT_VARIABLE) or shutil.which("blender"))
@@ -32,10 +34,13 @@ pytestmark = pytest.mark.skipif(
 
 
 @pytest.fixture(scope="module")
-def stage_path(tmp_path_factory) -> Path:
-    path = tmp_path_factory.mktemp("blender") / "performance.usda"
-    write_usd(fk_performance(), path)
-    return path
+def performance() -> violinhand.Performance:
+    return violinhand.animate(PIECE_1, fps=FPS, progress=False)
+
+
+@pytest.fixture(scope="module")
+def stage_path(performance, tmp_path_factory) -> Path:
+    return performance.write_usd(tmp_path_factory.mktemp("blender") / "performance.usda")
 
 
 @pytest.fixture(scope="module")
@@ -79,7 +84,8 @@ def test_frame_range_and_keys_are_the_stage_time_codes(stage, playback) -> None:
     assert (playback["frame_start"], playback["frame_end"]) == (start, end)
     # One key per time code on the armature: played at the stage's rate, Blender's frames are
     # the stage's frames. (Blender 4.2's importer keeps the scene's own rate setting; our
-    # renders set it from the stage's timeCodesPerSecond.)
+    # renders set it from the stage's timeCodesPerSecond, and their clips play at that rate:
+    # test_a_clip_plays_at_the_stage_rate.)
     keys = playback["keyframes"]["LeftHand"]
     assert keys == [float(frame) for frame in range(start, end + 1)]
 
@@ -139,17 +145,42 @@ def test_a_render_shows_the_hand(stage_path, tmp_path) -> None:
     assert image[..., :3].std() > 0.05
 
 
-def test_a_clip_is_encoded(stage_path, tmp_path) -> None:
+def _video_stream(path: Path) -> dict:
+    """What ffprobe, a program of its own, reads in a clip: its first video stream."""
+    probe = subprocess.run(
+        ["ffprobe", "-v", "error", "-count_frames", "-show_streams", "-of", "json", str(path)],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    return json.loads(probe.stdout)["streams"][0]
+
+
+def test_a_clip_plays_at_the_stage_rate(stage, stage_path, tmp_path) -> None:
+    step = 2
     clip = render.render(
         stage_path,
-        tmp_path / "clip.gif",
-        frames="0:20:10",
-        samples=2,
+        tmp_path / "clip.mp4",
+        frames=f"0:8:{step}",
+        samples=1,
         resolution=(48, 32),
         progress=False,
     )
-    assert clip.stat().st_size > 0
+    stream = _video_stream(clip)
+    # Every second time code of the stage: half its rate, five frames.
+    assert stream["r_frame_rate"] == f"{round(stage.GetTimeCodesPerSecond() / step)}/1"
+    assert int(stream["nb_read_frames"]) == 5
+    assert (int(stream["width"]), int(stream["height"])) == (48, 32)
     assert not list(tmp_path.glob(".*partial*"))
+
+
+def test_a_performance_renders_itself(performance, tmp_path) -> None:
+    clip = performance.render(
+        tmp_path / "clip.gif", frames="0:3", samples=1, resolution=(32, 16), progress=False
+    )
+    stream = _video_stream(clip)
+    assert int(stream["nb_read_frames"]) == 4
+    assert list(tmp_path.iterdir()) == [clip]
 
 
 def test_the_cli_renders_a_still_and_rejects_bad_input(stage_path, tmp_path, capsys) -> None:

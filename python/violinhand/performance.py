@@ -25,11 +25,14 @@ approached_jumps (solved wrists beyond the top speeds, reached over the frames b
 from __future__ import annotations
 
 import os
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from violinhand import files
 
 __all__ = ["FINGER_STATES", "Performance", "PerformanceNotes"]
 
@@ -157,6 +160,18 @@ class Performance:
         from violinhand import usd
 
         return usd.write_usd(self, path, hand=hand)
+
+    def render(self, output: str | os.PathLike[str], *, hand: Any = None, **options: Any) -> Path:
+        """Render the performance with Blender (Cycles, CPU) to `output`: .png (a still),
+        .mp4 or .gif. `options` as for violinhand.render.render: frames ("A:B" or "A:B:STEP",
+        frames from 0), camera, samples, resolution, progress, blender. The stage (of `hand`,
+        None = the adult hand) is written to a temporary directory first."""
+        from violinhand import render
+
+        files.check_output_path(output, render.OUTPUT_EXTENSIONS)
+        with tempfile.TemporaryDirectory(prefix="violinhand-stage-") as scratch:
+            stage = self.write_usd(Path(scratch, "performance.usdc"), hand=hand)
+            return render.render(stage, output, **options)
 
     def summary(self) -> str:
         """One line: notes, frames, shifts, feedback to the search, time taken."""
