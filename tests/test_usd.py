@@ -346,3 +346,14 @@ def test_bad_arrays_are_value_errors(tmp_path) -> None:
     with pytest.raises(ValueError, match=r"finger has \(9,\)"):
         usd.write_usd(ragged, tmp_path / "ragged.usda")
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("extension", usd.SUPPORTED_EXTENSIONS)
+def test_animate_writes_the_format_of_the_extension(tmp_path, extension) -> None:
+    output = tmp_path / f"piece{extension}"
+    performance = violinhand.animate(PIECE_1, output=output, fps=30, progress=False)
+    stage = Usd.Stage.Open(str(output))
+    assert stage.GetRootLayer().GetFileFormat().formatId == extension[1:]
+    assert stage.GetEndTimeCode() == len(performance) - 1
+    _check_fingertips_on_contacts(stage, performance)
+    assert list(tmp_path.iterdir()) == [output]
