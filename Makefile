@@ -83,9 +83,7 @@ bench: install cpp-test
 	  --benchmark_out=bench/results_cpp.json --benchmark_out_format=json
 	$(BIN)/python bench/usd_speed.py
 	$(BIN)/python bench/animate_speed.py
-	$(BIN)/python bench/mlp_vs_torch.py
-	$(BIN)/python bench/ik_vs_scipy.py
-	$(BIN)/python bench/compare.py
+	$(BIN)/python bench/compare.py --clock cpu
 
 # Typing stubs of violinhand._core, generated from the built module, never written by hand;
 # tests/test_stubs.py regenerates them with the same flags and fails if the committed file

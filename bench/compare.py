@@ -3,7 +3,10 @@
 Each comparison is a function taking the number of repeats and returning a Record; register
 it with @comparison and it joins the run, the table and bench/results.json. Both sides get
 the same inputs and must compute the same thing (`agree`); their times are medians over
-repeats in which the two sides alternate, because these machines are noisy.
+repeats in which the two sides alternate, because these machines are noisy. A comparison
+whose peer is not installed (PyTorch) raises Skipped and is left out with a notice. The end
+to end lines hold the animation against the music itself: the peer's time is the music's
+duration, so the ratio is seconds of music per second of computation.
 
     python bench/compare.py [--repeats 7] [--only powell] [--clock wall|cpu]
                             [--output bench/results.json]
@@ -31,7 +34,8 @@ import numpy as np
 # A timed sample lasts at least this long; fast calls are repeated inside it.
 MIN_SAMPLE_S = 0.05
 CLOCKS = {"wall": time.perf_counter, "cpu": time.process_time}
-clock = CLOCKS["wall"]
+clock_name = "wall"
+clock = CLOCKS[clock_name]
 
 
 @dataclass
@@ -42,6 +46,10 @@ class Record:
     ratio: float  # peer_s / ours_s: how many times faster ours is
     agree: bool  # both computed the same thing (same optimum or ours better, ...)
     details: dict[str, Any] = field(default_factory=dict)
+
+
+class Skipped(Exception):
+    """A comparison that cannot run here; the message says why."""
 
 
 COMPARISONS: list[Callable[[int], Record]] = []
@@ -338,6 +346,311 @@ def fingering_vs_numpy_viterbi(repeats: int) -> Record:
     )
 
 
+# ---- finger IK ----
+
+# A wrist over the fingerboard (the C++ benchmark's typical wrist).
+IK_WRIST_POSITION = np.array([0.06, -0.08, 0.03])
+IK_WRIST_AXIS = np.array([0.3, 0.2, 1.0]) / np.linalg.norm([0.3, 0.2, 1.0])
+IK_WRIST_ORIENTATION = np.concatenate([[np.cos(0.6)], np.sin(0.6) * IK_WRIST_AXIS])
+IK_REACHED_M = 1e-6  # a pad within a micrometre of its target counts as on it
+
+
+def reachable_ik_targets(hand: Any, count: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Fingers in turn, each target the pad of a pose drawn uniformly inside the limits."""
+    rng = np.random.default_rng(seed)
+    digits = np.arange(count) % 4
+    angles = np.tile(hand.relaxed_angles(), (count, 1, 1))
+    for i, d in enumerate(digits):
+        model = hand.digits[d]
+        angles[i, d] = model.coupled_angles(rng.uniform(model.lower_limits, model.upper_limits))
+    pads = hand.forward_kinematics(IK_WRIST_POSITION, IK_WRIST_ORIENTATION, angles).pad_points
+    return digits, pads[np.arange(count), digits]
+
+
+def scipy_ik(hand: Any, digit: int, target: np.ndarray) -> float:
+    """least_squares (trust region reflective, bounded) from the relaxed pose on our forward
+    kinematics; the residual, metres."""
+    from scipy.optimize import least_squares
+
+    model = hand.digits[digit]
+    angles = hand.relaxed_angles()
+
+    def residual(q: np.ndarray) -> np.ndarray:
+        angles[digit] = model.coupled_angles(q)
+        fk = hand.forward_kinematics(IK_WRIST_POSITION, IK_WRIST_ORIENTATION, angles)
+        return fk.pad_points[digit] - target
+
+    result = least_squares(
+        residual,
+        model.relaxed_angles,
+        bounds=(model.lower_limits, model.upper_limits),
+        xtol=1e-15,
+        ftol=1e-15,
+        gtol=1e-15,
+    )
+    return float(np.linalg.norm(result.fun))
+
+
+@comparison
+def ik_vs_scipy_least_squares(repeats: int) -> Record:
+    """200 finger IK solves, reachable targets, started from the relaxed pose, inside the joint
+    limits: our batch IK against scipy.optimize.least_squares (bounded) on the same forward
+    kinematics. Both must put every pad on its target."""
+    import violinhand
+
+    count = 200
+    hand = violinhand.Hand.adult()
+    digits, targets = reachable_ik_targets(hand, count)
+
+    def ours() -> Any:
+        return hand.solve_ik_batch(digits, targets, IK_WRIST_POSITION, IK_WRIST_ORIENTATION)
+
+    def peer() -> np.ndarray:
+        return np.array([scipy_ik(hand, int(d), t) for d, t in zip(digits, targets, strict=True)])
+
+    ours_result, peer_residual = ours(), peer()
+    ours_s, peer_s = time_alternating(ours, peer, repeats)
+    converged = ours_result.status == int(violinhand.IkStatus.CONVERGED)
+    return Record(
+        name=f"finger IK x{count} vs scipy least_squares",
+        ours_s=ours_s,
+        peer_s=peer_s,
+        ratio=peer_s / ours_s,
+        agree=bool(
+            np.all(converged)
+            and ours_result.residual_m.max() <= IK_REACHED_M
+            and peer_residual.max() <= IK_REACHED_M
+        ),
+        details={
+            "ours_max_residual_m": float(ours_result.residual_m.max()),
+            "peer_max_residual_m": float(peer_residual.max()),
+        },
+    )
+
+
+# ---- MLP training ----
+
+MLP_LEARNING_RATE = 0.04  # the paper's (section 6.2)
+
+
+def twist_examples(count: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Inputs uniform in [-1, 1]^3 and a smooth 3-D map of them (rotation about z by an angle
+    growing with z, and a sine): the shape of a fingertip-to-wrist-orientation map."""
+    x = np.random.default_rng(seed).uniform(-1.0, 1.0, (count, 3))
+    angle = 0.8 * x[:, 2]
+    y = np.stack(
+        [
+            np.cos(angle) * x[:, 0] - np.sin(angle) * x[:, 1],
+            np.sin(angle) * x[:, 0] + np.cos(angle) * x[:, 1],
+            np.sin(2.0 * x[:, 2]),
+        ],
+        axis=1,
+    )
+    return x, y
+
+
+def _mlp_training_line(
+    layer_sizes: list[int], count: int, epochs: int, batch_size: int, repeats: int
+) -> Record:
+    """`epochs` epochs of SGD on `count` twist examples, ours against PyTorch on the CPU: the
+    same topology, initial weights, example order, learning rate and batch size, in float64,
+    so both must end with the same weights."""
+    try:
+        import torch
+    except ImportError as error:
+        raise Skipped("torch is not installed (pip install torch==2.13.0)") from error
+    import violinhand
+
+    x, y = twist_examples(count)
+    net = violinhand.Mlp(layer_sizes, ["binary_sigmoid"] * (len(layer_sizes) - 1), seed=1)
+    net.fit_scaling(x, y)
+    arrays = net.to_arrays()
+    inputs = torch.from_numpy(arrays["input_scale"] * x + arrays["input_offset"])
+    targets = torch.from_numpy(arrays["output_scale"] * y + arrays["output_offset"])
+    start = net.parameters
+
+    def ours() -> Any:
+        net.parameters = start
+        return net.train(
+            x,
+            y,
+            epochs=epochs,
+            learning_rate=MLP_LEARNING_RATE,
+            batch_size=batch_size,
+            shuffle=False,
+        )
+
+    def peer() -> Any:
+        layers: list[torch.nn.Module] = []
+        for layer in range(len(arrays["activations"])):
+            weights = arrays[f"layer{layer}/weights"]
+            linear = torch.nn.Linear(weights.shape[1], weights.shape[0], dtype=torch.float64)
+            with torch.no_grad():
+                linear.weight.copy_(torch.from_numpy(weights))
+                linear.bias.copy_(torch.from_numpy(arrays[f"layer{layer}/biases"]))
+            layers += [linear, torch.nn.Sigmoid()]
+        model = torch.nn.Sequential(*layers)
+        optimizer = torch.optim.SGD(model.parameters(), lr=MLP_LEARNING_RATE)
+        for _ in range(epochs):
+            for first in range(0, count, batch_size):
+                batch = slice(first, first + batch_size)
+                optimizer.zero_grad()
+                error = model(inputs[batch]) - targets[batch]
+                (0.5 * (error**2).sum(dim=1).mean()).backward()
+                optimizer.step()
+            with torch.no_grad():  # the epoch-end cost that ours reports too
+                cost = float(0.5 * ((model(inputs) - targets) ** 2).sum(dim=1).mean())
+        return model, cost
+
+    summary, (model, peer_cost) = ours(), peer()
+    peer_parameters = np.concatenate(
+        [
+            np.concatenate([m.weight.detach().numpy().ravel(), m.bias.detach().numpy()])
+            for m in model
+            if isinstance(m, torch.nn.Linear)
+        ]
+    )
+    weight_difference = float(np.abs(peer_parameters - net.parameters).max())
+    ours_s, peer_s = time_alternating(ours, peer, repeats)
+    topology = "-".join(map(str, layer_sizes))
+    return Record(
+        name=f"MLP {topology} {count // 1000}k x{epochs} batch {batch_size} vs torch",
+        ours_s=ours_s,
+        peer_s=peer_s,
+        ratio=peer_s / ours_s,
+        agree=weight_difference < 1e-9,
+        details={
+            "max_weight_difference": weight_difference,
+            "ours_cost": summary.final_cost,
+            "peer_cost": peer_cost,
+            "torch": torch.__version__,
+            "torch_threads": torch.get_num_threads(),
+        },
+    )
+
+
+@comparison
+def mlp_online_vs_torch(repeats: int) -> Record:
+    """One epoch of online training (one example per update, the paper's) of the 3-6-3
+    orientation network on 10,000 examples."""
+    return _mlp_training_line([3, 6, 3], 10_000, 1, 1, repeats)
+
+
+@comparison
+def mlp_batch_vs_torch(repeats: int) -> Record:
+    """Three epochs of mini-batch training (32 examples per update) of the 3-6-3 network on
+    50,000 examples."""
+    return _mlp_training_line([3, 6, 3], 50_000, 3, 32, repeats)
+
+
+# ---- end to end ----
+
+# The whole first violin part of Mozart's quartet K. 155, first movement (music21's corpus).
+END_TO_END_PIECE = "mozart/k155/movement1"
+END_TO_END_PART = "violin i"
+END_TO_END_FPS = 60.0
+
+
+def _animate_child(mode: str, clock_name: str) -> None:
+    """Runs in a fresh process: animates the piece once and prints, as JSON, the computation's
+    seconds, the music's, the frames, the process's memory before and at its peak (bytes), and
+    what the motion reports about itself."""
+    import resource
+
+    from music21 import corpus
+
+    import violinhand
+
+    score = violinhand.load_score(corpus.parse(END_TO_END_PIECE), part=END_TO_END_PART)
+    page = os.sysconf("SC_PAGE_SIZE")
+    before = int(Path("/proc/self/statm").read_text().split()[1]) * page
+    timer = CLOCKS[clock_name]
+    start = timer()
+    performance = violinhand.animate(score, fps=END_TO_END_FPS, mode=mode, progress=False)
+    compute_s = timer() - start
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    music_s = float(np.max(score.onset_s + score.duration_s))
+    finite = all(
+        np.all(np.isfinite(a))
+        for a in (
+            performance.wrist_position,
+            performance.wrist_orientation,
+            performance.finger_angles,
+            performance.fingertip_positions,
+        )
+    )
+    print(
+        json.dumps(
+            {
+                "compute_s": compute_s,
+                "music_s": music_s,
+                "frames": len(performance.time),
+                "notes": len(score),
+                "rss_before_bytes": before,
+                "peak_rss_bytes": peak,
+                "finite": bool(finite),
+                "infeasible_frames": performance.infeasible_frames,
+                "refingerings": performance.refingerings,
+                "evaluations_per_frame": float(np.mean(performance.evaluations)),
+            }
+        )
+    )
+
+
+def _end_to_end_line(mode: str, repeats: int) -> Record:
+    """Seconds of music per second of computation for violinhand.animate(mode=mode) at 60 fps
+    on the whole part, each run in a fresh process (so that its peak memory is its own); the
+    median of the runs. Agreement: a finite pose in every one of the piece's frames."""
+    import subprocess
+
+    from violinhand import api
+
+    if mode not in api.MODES:
+        raise Skipped(f"animate(mode={mode!r}) is not available (modes: {', '.join(api.MODES)})")
+    runs = []
+    for _ in range(max(1, repeats // 3)):  # a run is the whole piece: fewer repeats suffice
+        child = subprocess.run(
+            [sys.executable, __file__, "--animate-child", mode, "--clock", clock_name],
+            check=True,
+            capture_output=True,
+            text=True,
+        )
+        runs.append(json.loads(child.stdout.splitlines()[-1]))
+    compute_s = statistics.median(r["compute_s"] for r in runs)
+    last = runs[-1]
+    expected_frames = int(np.ceil(last["music_s"] * END_TO_END_FPS))
+    return Record(
+        name=f"end to end, {mode} mode, 60 fps (music s)",
+        ours_s=compute_s,
+        peer_s=last["music_s"],
+        ratio=last["music_s"] / compute_s,
+        agree=bool(all(r["finite"] for r in runs) and last["frames"] >= expected_frames),
+        details={
+            "piece": f"{END_TO_END_PIECE} {END_TO_END_PART}",
+            "notes": last["notes"],
+            "frames": last["frames"],
+            "runs": len(runs),
+            "peak_rss_mb": max(r["peak_rss_bytes"] for r in runs) / 1e6,
+            "rss_before_mb": last["rss_before_bytes"] / 1e6,
+            "infeasible_frames": last["infeasible_frames"],
+            "refingerings": last["refingerings"],
+            "evaluations_per_frame": last["evaluations_per_frame"],
+        },
+    )
+
+
+@comparison
+def end_to_end_optimize(repeats: int) -> Record:
+    """The optimisation mode: Powell on G in every frame."""
+    return _end_to_end_line("optimize", repeats)
+
+
+@comparison
+def end_to_end_nn(repeats: int) -> Record:
+    """The NN mode: the wrist from the networks."""
+    return _end_to_end_line("nn", repeats)
+
+
 def machine() -> dict[str, Any]:
     cpu = platform.processor() or platform.machine()
     try:
@@ -380,10 +693,22 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--output", type=Path, default=Path(__file__).with_name("results.json"), help="JSON out"
     )
+    parser.add_argument("--animate-child", metavar="MODE", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
-    global clock
-    clock = CLOCKS[args.clock]
-    records = [run(args.repeats) for run in COMPARISONS if args.only in run.__name__]
+    global clock, clock_name
+    clock_name = args.clock
+    clock = CLOCKS[clock_name]
+    if args.animate_child:
+        _animate_child(args.animate_child, clock_name)
+        return 0
+    records = []
+    for run in COMPARISONS:
+        if args.only not in run.__name__:
+            continue
+        try:
+            records.append(run(args.repeats))
+        except Skipped as reason:
+            print(f"{run.__name__}: skipped, {reason}")
     print_table(records)
     args.output.write_text(
         json.dumps(
