@@ -203,118 +203,159 @@ Fingering FingeringOfPath(const FingeringGraph& graph, const std::vector<int>& p
   return f;
 }
 
-Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary) {
+namespace {
+
+// A solve's frame: `solve(summary)` runs on a graph with notes and returns its fingering ({}
+// when infeasible); a graph without notes has the empty fingering, optimal at no cost. The
+// summary, if asked for, is filled either way.
+template <typename Solve>
+Fingering Solved(const FingeringGraph& graph, FingeringSummary* summary, Solve solve) {
   FingeringSummary s;
   s.candidates = graph.total_candidates();
-  const int n = graph.note_count();
-  if (n == 0) {
+  Fingering result;
+  if (graph.note_count() == 0) {
     s.status = FingeringStatus::kOptimal;
     s.total_cost = 0.0;
-    if (summary) *summary = s;
-    return {};
+  } else {
+    result = solve(s);
   }
-  const std::vector<int> offsets = Offsets(graph);
-  std::vector<double> g(offsets.back(), kInfiniteEffort);
-  std::vector<int> parent(offsets.back(), -1);
-  std::vector<uint8_t> closed(offsets.back(), 0);
-  std::vector<int> note_of(offsets.back());
-  for (int k = 0; k < n; ++k) {
-    for (int c = offsets[k]; c < offsets[k + 1]; ++c) note_of[c] = k;
-  }
-  NodeQueue queue(offsets.back());
-  s.initial_cost = kInfiniteEffort;
-  for (int c = 0; c < graph.candidate_count(0); ++c) {
-    g[c] = graph.candidate(0, c).unary;
-    queue.Push(g[c], c);
-    ++s.nodes_generated;
-    s.initial_cost = std::min(s.initial_cost, g[c]);
-  }
-  int goal = -1;
-  std::vector<double> step;
-  while (!queue.Empty()) {
-    s.peak_queue = std::max<int64_t>(s.peak_queue, static_cast<int64_t>(queue.size()));
-    // Each state is on the queue once; only rounding could bring back a closed one.
-    const NodeQueue::Entry top = queue.Pop();
-    if (closed[top.node]) continue;
-    closed[top.node] = 1;
-    ++s.nodes_expanded;
-    const int k = note_of[top.node];
-    if (k == n - 1) {
-      goal = top.node;
-      break;
-    }
-    const int a = top.node - offsets[k];
-    step.resize(graph.candidate_count(k + 1));
-    graph.StepCosts(k, a, step.data());
-    const double g_top = g[top.node];
-    const int first = offsets[k + 1];
-    const int count = graph.candidate_count(k + 1);
-    double* g_next = &g[first];
-    s.duplicates_pruned += count;
-    for (int b = 0; b < count; ++b) {
-      // A prefix ending in the same state as a cheaper one is a duplicate: the rest of the
-      // cost depends on the state alone. (A closed state already has its least cost, and an
-      // impossible step costs infinity: neither is cheaper.)
-      const double cost = g_top + step[b];
-      if (!(cost < g_next[b])) continue;
-      g_next[b] = cost;
-      parent[first + b] = a;
-      queue.Push(cost, first + b);
-      ++s.nodes_generated;
-      --s.duplicates_pruned;
-    }
-  }
-  if (goal < 0) {
-    s.status = FingeringStatus::kInfeasible;
-    if (summary) *summary = s;
-    return {};
-  }
-  const std::vector<int> path = PathFromForward(graph, offsets, parent, goal - offsets[n - 1]);
-  Fingering result = FingeringOfPath(graph, path);
-  // Per node: cost, parent, note, closed flag, queue slot; and the queue.
-  s.peak_memory_bytes = static_cast<int64_t>(offsets.size() * sizeof(int) +
-                                             g.size() * (sizeof(double) + sizeof(int) * 3 + 1) +
-                                             s.peak_queue * sizeof(NodeQueue::Entry));
-  s.status = FingeringStatus::kOptimal;
-  s.total_cost = result.total_cost;
   if (summary) *summary = s;
   return result;
 }
 
-Fingering SolveDynamicProgramming(const FingeringGraph& graph, FingeringSummary* summary) {
-  FingeringSummary s;
-  s.candidates = graph.total_candidates();
-  const int n = graph.note_count();
-  if (n == 0) {
-    s.status = FingeringStatus::kOptimal;
-    s.total_cost = 0.0;
-    if (summary) *summary = s;
-    return {};
+// Relative margin over rounding in the search's test that an expansion cannot improve any
+// node: far above the few ulps by which the sums it compares can be off, far below any
+// effort the model tells apart.
+constexpr double kRoundingMargin = 1e-12;
+
+// max_i (a[i] - b[i]) over `count` values (-infinity for none), in four independent running
+// maxima so that each does not wait for the one before.
+double LargestDifference(const double* a, const double* b, int count) {
+  double m[4] = {-kInfiniteEffort, -kInfiniteEffort, -kInfiniteEffort, -kInfiniteEffort};
+  int i = 0;
+  for (; i + 4 <= count; i += 4) {
+    for (int j = 0; j < 4; ++j) m[j] = std::max(m[j], a[i + j] - b[i + j]);
   }
-  const std::vector<int> offsets = Offsets(graph);
-  const Pass fw = ForwardPass(graph, offsets);
-  s.nodes_expanded = offsets.back();
-  s.peak_memory_bytes = static_cast<int64_t>(offsets.size() * sizeof(int) +
-                                             fw.cost.size() * (sizeof(double) + sizeof(int)));
-  int last = -1;
-  double best = kInfiniteEffort;
-  for (int c = 0; c < graph.candidate_count(n - 1); ++c) {
-    if (fw.cost[offsets[n - 1] + c] < best) {
-      best = fw.cost[offsets[n - 1] + c];
-      last = c;
+  for (; i < count; ++i) m[0] = std::max(m[0], a[i] - b[i]);
+  return std::max(std::max(m[0], m[1]), std::max(m[2], m[3]));
+}
+
+}  // namespace
+
+Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary) {
+  return Solved(graph, summary, [&](FingeringSummary& s) -> Fingering {
+    const int n = graph.note_count();
+    const std::vector<int> offsets = Offsets(graph);
+    std::vector<double> g(offsets.back(), kInfiniteEffort);
+    std::vector<int> parent(offsets.back(), -1);
+    std::vector<uint8_t> closed(offsets.back(), 0);
+    std::vector<int> note_of(offsets.back());
+    std::vector<double> unary(offsets.back());
+    for (int k = 0; k < n; ++k) {
+      for (int c = offsets[k]; c < offsets[k + 1]; ++c) {
+        note_of[c] = k;
+        unary[c] = graph.candidate(k, c - offsets[k]).unary;
+      }
     }
-  }
-  if (last < 0) {
-    s.status = FingeringStatus::kInfeasible;
-    if (summary) *summary = s;
-    return {};
-  }
-  Fingering result = FingeringOfPath(graph, PathFromForward(graph, offsets, fw.link, last));
-  s.status = FingeringStatus::kOptimal;
-  s.initial_cost = *std::min_element(fw.cost.begin(), fw.cost.begin() + graph.candidate_count(0));
-  s.total_cost = result.total_cost;
-  if (summary) *summary = s;
-  return result;
+    // Per note k: the largest g(k, b) - unary(k, b) over its candidates b (infinite while one
+    // is unreached). A step never costs less than its target's unary effort, so a prefix at
+    // note k - 1 at least this expensive makes no candidate of k cheaper: its expansion is
+    // skipped. Prefixes come off the queue cheapest first, so late ones often are.
+    std::vector<double> no_gain_above(n, kInfiniteEffort);
+    NodeQueue queue(offsets.back());
+    s.initial_cost = kInfiniteEffort;
+    for (int c = 0; c < graph.candidate_count(0); ++c) {
+      g[c] = graph.candidate(0, c).unary;
+      queue.Push(g[c], c);
+      ++s.nodes_generated;
+      s.initial_cost = std::min(s.initial_cost, g[c]);
+    }
+    int goal = -1;
+    std::vector<double> step;
+    while (!queue.Empty()) {
+      s.peak_queue = std::max<int64_t>(s.peak_queue, static_cast<int64_t>(queue.size()));
+      // Each state is on the queue once; only rounding could bring back a closed one.
+      const NodeQueue::Entry top = queue.Pop();
+      if (closed[top.node]) continue;
+      closed[top.node] = 1;
+      ++s.nodes_expanded;
+      const int k = note_of[top.node];
+      if (k == n - 1) {
+        goal = top.node;
+        break;
+      }
+      const double g_top = g[top.node];
+      const int count = graph.candidate_count(k + 1);
+      if (g_top - no_gain_above[k + 1] > kRoundingMargin * g_top) {
+        s.duplicates_pruned += count;
+        continue;
+      }
+      const int a = top.node - offsets[k];
+      step.resize(count);
+      graph.StepCosts(k, a, step.data());
+      const int first = offsets[k + 1];
+      double* g_next = &g[first];
+      int generated = 0;
+      for (int b = 0; b < count; ++b) {
+        // A prefix ending in the same state as a cheaper one is a duplicate: the rest of the
+        // cost depends on the state alone. (A closed state already has its least cost, and
+        // an impossible step costs infinity: neither is cheaper.)
+        const double cost = g_top + step[b];
+        if (!(cost < g_next[b])) continue;
+        g_next[b] = cost;
+        parent[first + b] = a;
+        queue.Push(cost, first + b);
+        ++generated;
+      }
+      s.nodes_generated += generated;
+      s.duplicates_pruned += count - generated;
+      if (generated == 0) continue;  // nothing cheaper: the bound stands
+      no_gain_above[k + 1] = LargestDifference(g_next, &unary[first], count);
+    }
+    if (goal < 0) {
+      s.status = FingeringStatus::kInfeasible;
+      return {};
+    }
+    const std::vector<int> path = PathFromForward(graph, offsets, parent, goal - offsets[n - 1]);
+    Fingering result = FingeringOfPath(graph, path);
+    // Per node: cost, unary, parent, note, closed flag, queue slot; per note its bound; the
+    // queue.
+    s.peak_memory_bytes =
+        static_cast<int64_t>(offsets.size() * (sizeof(int) + sizeof(double)) +
+                             g.size() * (2 * sizeof(double) + sizeof(int) * 3 + 1) +
+                             s.peak_queue * sizeof(NodeQueue::Entry));
+    s.status = FingeringStatus::kOptimal;
+    s.total_cost = result.total_cost;
+    return result;
+  });
+}
+
+Fingering SolveDynamicProgramming(const FingeringGraph& graph, FingeringSummary* summary) {
+  return Solved(graph, summary, [&](FingeringSummary& s) -> Fingering {
+    const int n = graph.note_count();
+    const std::vector<int> offsets = Offsets(graph);
+    const Pass fw = ForwardPass(graph, offsets);
+    s.nodes_expanded = offsets.back();
+    s.peak_memory_bytes = static_cast<int64_t>(offsets.size() * sizeof(int) +
+                                               fw.cost.size() * (sizeof(double) + sizeof(int)));
+    int last = -1;
+    double best = kInfiniteEffort;
+    for (int c = 0; c < graph.candidate_count(n - 1); ++c) {
+      if (fw.cost[offsets[n - 1] + c] < best) {
+        best = fw.cost[offsets[n - 1] + c];
+        last = c;
+      }
+    }
+    if (last < 0) {
+      s.status = FingeringStatus::kInfeasible;
+      return {};
+    }
+    Fingering result = FingeringOfPath(graph, PathFromForward(graph, offsets, fw.link, last));
+    s.status = FingeringStatus::kOptimal;
+    s.initial_cost = *std::min_element(fw.cost.begin(), fw.cost.begin() + graph.candidate_count(0));
+    s.total_cost = result.total_cost;
+    return result;
+  });
 }
 
 std::vector<std::vector<Alternative>> PlacementAlternatives(const FingeringGraph& graph) {
