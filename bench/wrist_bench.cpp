@@ -1,5 +1,6 @@
 // The wrist solve of the optimisation mode: G alone, one warm-started Powell wrist solve, and
-// one whole frame (wrist, IK, passive fingers) on a typical frame.
+// one whole frame (wrist, IK, passive fingers) on a typical frame; and the same frame with the
+// wrist given, as the NN mode solves it.
 #include <benchmark/benchmark.h>
 
 #include "violinhand/motion/wrist.hpp"
@@ -68,6 +69,16 @@ BENCHMARK_F(WristFixture, FrameSolveWarm)(benchmark::State& state) {
   }
   state.counters["evaluations"] =
       benchmark::Counter(evaluations, benchmark::Counter::kAvgIterations);
+}
+
+// The NN mode's frame given its wrist (the networks' inference itself is BM_MlpForward): IK
+// of the active fingers, the passive fingers, G's terms and the feasibility check, at the
+// held frame's optimised wrist.
+BENCHMARK_F(WristFixture, FrameCompleteGivenWrist)(benchmark::State& state) {
+  for (auto _ : state) {
+    const FrameSolution sol = solver_->SolveWithWrist(targets_, previous_, kDt, previous_.wrist);
+    benchmark::DoNotOptimize(sol.g);
+  }
 }
 
 }  // namespace

@@ -79,6 +79,12 @@ void FrameSolver::BeginFrame(const FrameTargets& targets, const HandPose& previo
     ik_start_[f] = {previous.angles[f][0], previous.angles[f][1], previous.angles[f][2]};
     residual_m_[f] = 0.0;
     ik_summary_[f] = IkSummary();
+    // Every evaluation of G solves the IK at a trial wrist near the previous one: start them
+    // from the solution at the previous wrist (the local one that the previous angles lead
+    // to), so that each needs a step or two even for a finger that lands on its stop.
+    if (IsActive(targets.state[f])) {
+      SolveFingerIk(hand_, previous.wrist, f, targets.target[f], options_.ik, ik_start_[f]);
+    }
   }
   pose_.angles[kThumb] = previous.angles[kThumb];
   // The passive fingers G sees: one spring step toward their hover at the previous wrist.

@@ -182,7 +182,9 @@ double SignedDistanceToInstrument(const ViolinModel& violin, const glm::dvec3& p
   const double underside = FingerboardUnderside(violin, std::max(p.x, 0.0));
   // Fingerboard: the intersection of the cylinder under its arc, the slab between its edges
   // and the half-space above its underside.
-  const double arc = std::hypot(p.y, p.z + r) - r;
+  // Square roots of sums of squares rather than std::hypot: the coordinates are centimetres,
+  // far from overflow, and hypot's care for it costs a tenth of the wrist objective G.
+  const double arc = std::sqrt(p.y * p.y + (p.z + r) * (p.z + r)) - r;
   const double fingerboard =
       std::max({arc, std::abs(p.y) - half_width, underside - p.z});
   // Neck: a half-ellipse hanging below the fingerboard, as far as the heel. Its top is cut
@@ -190,8 +192,8 @@ double SignedDistanceToInstrument(const ViolinModel& violin, const glm::dvec3& p
   // two solids overlap: were they only to touch, the union's distance would read 0 instead
   // of negative on the shared face, a seam inside the wood.
   const double depth = NeckDepth(violin, p.x);
-  const double ellipse =
-      (std::hypot(p.y / half_width, (p.z - underside) / depth) - 1.0) * std::min(half_width, depth);
+  const double ey = p.y / half_width, ez = (p.z - underside) / depth;
+  const double ellipse = (std::sqrt(ey * ey + ez * ez) - 1.0) * std::min(half_width, depth);
   double neck = std::max(ellipse, p.z - underside - violin.fingerboard_edge_thickness_m);
   neck = std::max(neck, p.x - violin.neck_length_m);
   double distance = std::min(fingerboard, neck);

@@ -215,11 +215,21 @@ WristParameters ToWristParameters(const WristOptions& options, const WristState&
   return p;
 }
 
-WristState FromWristParameters(const WristOptions& options, const WristParameters& p) {
+namespace {
+
+// The wrist of parameters p about the reference orientation R0 (kept by the solver, which
+// would otherwise work it out again at every evaluation of G).
+WristState WristFrom(const glm::dquat& reference, const WristParameters& p) {
   WristState wrist;
   wrist.position = glm::dvec3(p[0], p[1], p[2]);
-  wrist.orientation = OrientationFrom(ReferenceOrientation(options), glm::dvec3(p[3], p[4], p[5]));
+  wrist.orientation = OrientationFrom(reference, glm::dvec3(p[3], p[4], p[5]));
   return wrist;
+}
+
+}  // namespace
+
+WristState FromWristParameters(const WristOptions& options, const WristParameters& p) {
+  return WristFrom(ReferenceOrientation(options), p);
 }
 
 // ---- G's parts, measured on pose_ and data_ of the solver ----
@@ -331,7 +341,7 @@ void FrameSolver::Terms(const WristState& wrist, std::array<double, kGTermCount>
 
   const glm::dvec3 shift = wrist.position - previous_.wrist.position;
   const double along = shift.x / o.shift_along_scale_m;
-  const double across = std::hypot(shift.y, shift.z) / o.shift_across_scale_m;
+  const double across = std::sqrt(shift.y * shift.y + shift.z * shift.z) / o.shift_across_scale_m;
   const double turn = glm::length(RotationVectorFrom(previous_.wrist.orientation,
                                                      wrist.orientation)) /
                       o.shift_rotation_scale_rad;
@@ -385,7 +395,7 @@ double FrameSolver::EvaluateG(const WristParameters& p, std::array<double, kGTer
   ++evaluations_;
   std::array<double, kGTermCount> local;
   std::array<double, kGTermCount>& out = terms ? *terms : local;
-  const WristState wrist = FromWristParameters(options_, p);
+  const WristState wrist = WristFrom(reference_orientation_, p);
   PoseFingers(wrist);
   ForwardKinematics(hand_, pose_, data_);
   Terms(wrist, out);
