@@ -671,17 +671,45 @@ def machine() -> dict[str, Any]:
     }
 
 
+def duration(seconds: float) -> str:
+    """A time in the unit that reads best: ns, us, ms or s."""
+    for unit, scale in (("s", 1.0), ("ms", 1e-3), ("us", 1e-6)):
+        if seconds >= scale:
+            return f"{seconds / scale:.3g} {unit}"
+    return f"{seconds / 1e-9:.3g} ns"
+
+
+def details_text(details: dict[str, Any], digits: int = 10) -> str:
+    return ", ".join(
+        f"{k}={v:.{digits}g}" if isinstance(v, float) else f"{k}={v}" for k, v in details.items()
+    )
+
+
 def print_table(records: list[Record]) -> None:
-    header = f"{'comparison':<44} {'ours':>11} {'peer':>11} {'ratio':>8}  agree  details"
+    header = f"{'comparison':<44} {'ours':>10} {'peer':>10} {'ratio':>8}  agree  details"
     print(header)
     print("-" * len(header))
     for r in records:
-        details = ", ".join(
-            f"{k}={v:.10g}" if isinstance(v, float) else f"{k}={v}" for k, v in r.details.items()
-        )
         print(
-            f"{r.name:<44} {r.ours_s * 1e6:>9.1f}us {r.peer_s * 1e6:>9.1f}us "
-            f"{r.ratio:>7.1f}x  {'yes' if r.agree else 'NO':<5}  {details}"
+            f"{r.name:<44} {duration(r.ours_s):>10} {duration(r.peer_s):>10} "
+            f"{r.ratio:>7.1f}x  {'yes' if r.agree else 'NO':<5}  {details_text(r.details)}"
+        )
+
+
+def print_markdown(results: dict[str, Any]) -> None:
+    """The table of a results.json in Markdown, for the README."""
+    machine = results["machine"]
+    print(
+        f"{machine['cpu']}, {machine['cores']} cores; Python {machine['python']}, numpy "
+        f"{machine['numpy']}, scipy {machine['scipy']}; {results['clock']} time, medians\n"
+    )
+    print("| comparison | ours | peer | ratio | agree | evidence |")
+    print("|---|---:|---:|---:|:---:|---|")
+    for r in results["records"]:
+        print(
+            f"| {r['name']} | {duration(r['ours_s'])} | {duration(r['peer_s'])} | "
+            f"{r['ratio']:.3g}x | {'yes' if r['agree'] else 'NO'} | "
+            f"{details_text(r['details'], 4)} |"
         )
 
 
@@ -693,8 +721,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--output", type=Path, default=Path(__file__).with_name("results.json"), help="JSON out"
     )
+    parser.add_argument(
+        "--markdown", action="store_true", help="print --output's table as Markdown; run nothing"
+    )
     parser.add_argument("--animate-child", metavar="MODE", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.markdown:
+        print_markdown(json.loads(args.output.read_text()))
+        return 0
     global clock, clock_name
     clock_name = args.clock
     clock = CLOCKS[clock_name]
