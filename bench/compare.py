@@ -216,6 +216,8 @@ def wrist_g_vs_scipy(repeats: int) -> Record:
             "peer_evaluations": int(peer_result.nfev),
             "ours_fun": float(g(ours_x)),
             "peer_fun": float(peer_result.fun),
+            "ours_s_per_evaluation": ours_s / ours_summary["evaluations"],
+            "peer_s_per_evaluation": peer_s / int(peer_result.nfev),
         },
     )
 
@@ -555,20 +557,25 @@ def _animate_child(mode: str, clock_name: str) -> None:
     """Runs in a fresh process: animates the piece once and prints, as JSON, the computation's
     seconds, the music's, the frames, the process's memory before and at its peak (bytes), and
     what the motion reports about itself."""
-    import resource
-
     from music21 import corpus
 
     import violinhand
 
+    def memory(field: str) -> int:
+        # /proc/self/status, not getrusage: a child's ru_maxrss starts from the parent's
+        # resident size at the fork, while VmHWM (the peak) starts afresh at the exec.
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith(field + ":"):
+                return int(line.split()[1]) * 1024
+        raise RuntimeError(f"/proc/self/status has no {field}")
+
     score = violinhand.load_score(corpus.parse(END_TO_END_PIECE), part=END_TO_END_PART)
-    page = os.sysconf("SC_PAGE_SIZE")
-    before = int(Path("/proc/self/statm").read_text().split()[1]) * page
+    before = memory("VmRSS")
     timer = CLOCKS[clock_name]
     start = timer()
     performance = violinhand.animate(score, fps=END_TO_END_FPS, mode=mode, progress=False)
     compute_s = timer() - start
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    peak = memory("VmHWM")
     music_s = float(np.max(score.onset_s + score.duration_s))
     finite = all(
         np.all(np.isfinite(a))
