@@ -716,7 +716,7 @@ def print_markdown(results: dict[str, Any]) -> None:
         print(
             f"| {r['name']} | {duration(r['ours_s'])} | {duration(r['peer_s'])} | "
             f"{r['ratio']:.3g}x | {'yes' if r['agree'] else 'NO'} | "
-            f"{details_text(r['details'], 4)} |"
+            f"{details_text(r['details'], 6)} |"
         )
 
 
