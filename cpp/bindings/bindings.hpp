@@ -30,6 +30,7 @@ void BindHand(py::module_& m);
 void BindIk(py::module_& m);
 void BindFingering(py::module_& m);
 void BindWrist(py::module_& m);
+void BindWristNetworks(py::module_& m);
 void BindMotion(py::module_& m);
 
 /// Shape as text, e.g. "(N, 3)", for error messages.

@@ -15,5 +15,6 @@ PYBIND11_MODULE(_core, m) {
   violinhand::bindings::BindFingering(m);
   violinhand::bindings::BindPowell(m);
   violinhand::bindings::BindWrist(m);
+  violinhand::bindings::BindWristNetworks(m);
   violinhand::bindings::BindMotion(m);
 }

@@ -165,7 +165,8 @@ FrameSolution FrameSolver::Solve(const FrameTargets& targets, const HandPose& pr
 }
 
 FrameSolution FrameSolver::SolveWithWrist(const FrameTargets& targets, const HandPose& previous,
-                                          double dt_s, const WristState& wrist) {
+                                          double dt_s, const WristState& wrist,
+                                          bool polish_infeasible) {
   if (!Finite(wrist.position) || !std::isfinite(glm::length(wrist.orientation)) ||
       glm::length(wrist.orientation) < 0.5) {
     throw std::invalid_argument("wrist must have a finite position and a unit orientation");
@@ -173,7 +174,15 @@ FrameSolution FrameSolver::SolveWithWrist(const FrameTargets& targets, const Han
   BeginFrame(targets, previous, dt_s);
   WristState unit = wrist;
   unit.orientation = glm::normalize(wrist.orientation);
-  return Complete(unit, PowellSummary());
+  const auto velocity_before = velocity_;
+  FrameSolution out = Complete(unit, PowellSummary());
+  if (out.feasible || !polish_infeasible) return out;
+  // The completion advanced the passive fingers' springs: start the frame again from before.
+  velocity_ = velocity_before;
+  BeginFrame(targets, previous, dt_s);
+  WristParameters p = ToWristParameters(options_, unit);
+  const PowellSummary summary = MinimizeWrist(p);
+  return Complete(FromWristParameters(options_, p), summary);
 }
 
 FrameSolution FrameSolver::Complete(const WristState& wrist, const PowellSummary& summary) {

@@ -22,16 +22,22 @@ from violinhand._core import (
     SynthesisOptions,
     TimelineOptions,
     Violin,
+    WristExampleOptions,
+    WristExampleSet,
+    WristNetworks,
     WristObjective,
     WristOptions,
     __version__,
     minimize_powell,
+    wrist_network_member,
+    wrist_network_member_name,
 )
 from violinhand.api import animate, finger
 from violinhand.fingering import Alternative, Fingering
 from violinhand.mlp_io import load_networks, save_networks
 from violinhand.performance import FINGER_STATES, Performance, PerformanceNotes
 from violinhand.score import Score, load_score
+from violinhand.training import load_wrist_networks, train
 
 __all__ = [
     "FINGER_STATES",
@@ -61,6 +67,9 @@ __all__ = [
     "SynthesisOptions",
     "TimelineOptions",
     "Violin",
+    "WristExampleOptions",
+    "WristExampleSet",
+    "WristNetworks",
     "WristObjective",
     "WristOptions",
     "__version__",
@@ -68,6 +77,10 @@ __all__ = [
     "finger",
     "load_networks",
     "load_score",
+    "load_wrist_networks",
     "minimize_powell",
     "save_networks",
+    "train",
+    "wrist_network_member",
+    "wrist_network_member_name",
 ]

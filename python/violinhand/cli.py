@@ -236,6 +236,69 @@ def _run_render(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _configure_train(parser: argparse.ArgumentParser) -> None:
+    from violinhand import training
+
+    parser.add_argument(
+        "-o", "--output", required=True, help="network file to write (.npz, load_networks reads it)"
+    )
+    parser.add_argument(
+        "--samples", type=int, default=20000, help="fingertip configurations (default 20000)"
+    )
+    parser.add_argument(
+        "--epochs", type=int, default=2000, help="most epochs per network (default 2000)"
+    )
+    parser.add_argument("--seed", type=int, default=0, help="seed of examples and weights")
+    parser.add_argument(
+        "--networks",
+        choices=(*training.NETWORK_KINDS, "both"),
+        default="both",
+        help="the paper's set, the single network, or both (default)",
+    )
+    parser.add_argument("--threads", type=int, help="worker threads (default: every core)")
+    parser.add_argument("--loss-curve", help="loss-curve PNG (default: beside the output)")
+    parser.add_argument("--save-examples", help="also write the examples (.npz)")
+    parser.add_argument("--examples", help="train on saved examples instead of sampling")
+    parser.add_argument("--quiet", action="store_true", help="no progress bars")
+
+
+@command("train", "train the wrist networks from the wrist optimiser", _configure_train)
+def _run_train(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from violinhand import training
+
+    output = Path(args.output)
+    loss_curve = args.loss_curve or output.with_name(output.stem + "-loss.png")
+    kinds = training.NETWORK_KINDS if args.networks == "both" else (args.networks,)
+    examples = None if args.examples is None else training.load_examples(args.examples)
+    result = training.train(
+        samples=args.samples,
+        epochs=args.epochs,
+        seed=args.seed,
+        output=output,
+        kinds=kinds,
+        threads=args.threads,
+        loss_curve=loss_curve,
+        examples=examples,
+        progress=not args.quiet,
+    )
+    if args.save_examples and examples is None:
+        training.save_examples(args.save_examples, result.example_set)
+    print(
+        f"{result.examples} examples ({result.infeasible} of {result.sampled} sampled "
+        f"infeasible) in {result.generation_s:.1f} s"
+    )
+    for kind, networks in result.networks.items():
+        costs = result.summaries[kind]["final_cost"]
+        print(
+            f"{kind}: {networks.parameter_count} weights, trained in "
+            f"{result.training_s[kind]:.1f} s, mean training cost {sum(costs) / len(costs):.2e}"
+        )
+    print(f"wrote {result.output} and {result.loss_curve}")
+    return EXIT_OK
+
+
 def _parser() -> _Parser:
     parser = _Parser(
         prog="violinhand",

@@ -255,9 +255,12 @@ class FrameSolver {
   /// Everything but the wrist's optimisation, for a wrist from elsewhere (the networks; its
   /// wrist_summary is the default one, 0 evaluations):
   /// IK of the active fingers from the previous angles, the passive fingers' spring step
-  /// and collision optimisation, G's terms and the feasibility check.
+  /// and collision optimisation, G's terms and the feasibility check. With
+  /// `polish_infeasible`, an infeasible result is redone with the wrist from Powell over G
+  /// started at `wrist` (a local search only: no restarts), and wrist_summary is that search's.
   FrameSolution SolveWithWrist(const FrameTargets& targets, const HandPose& previous,
-                               double dt_s, const WristState& wrist);
+                               double dt_s, const WristState& wrist,
+                               bool polish_infeasible = false);
 
   /// Sets the frame that EvaluateG and MinimizeWrist work on: the targets, the previous
   /// pose (IK starts, the wrist shift's origin) and the passive fingers' predicted angles

@@ -1,0 +1,461 @@
+// The wrist networks: the paper's set and the single network, their training examples from
+// the training-mode optimisation, and their training. Frames cross as arrays.
+#include <pybind11/functional.h>
+#include <pybind11/stl.h>
+
+#include <string>
+#include <utility>
+
+#include "bindings.hpp"
+#include "violinhand/motion/wrist_networks.hpp"
+
+namespace violinhand::bindings {
+
+namespace {
+
+using BoolArray = py::array_t<bool, py::array::c_style | py::array::forcecast>;
+
+// Frames of pad targets (N, 4, 3) with their constrained flags (N, 4).
+std::vector<FrameTargets> ToFrames(const DoubleArray& targets, const BoolArray& constrained) {
+  RequireShape(targets, "targets", {-1, kFingerCount, 3}, "(N, 4, 3)");
+  RequireShape(constrained, "constrained", {targets.shape(0), kFingerCount}, "(N, 4)");
+  RequireFinite(targets, "targets");
+  std::vector<FrameTargets> frames(targets.shape(0));
+  const auto t = targets.unchecked<3>();
+  const auto c = constrained.unchecked<2>();
+  for (py::ssize_t n = 0; n < targets.shape(0); ++n) {
+    for (int f = 0; f < kFingerCount; ++f) {
+      frames[n].pad_constrained[f] = c(n, f);
+      frames[n].state[f] = c(n, f) ? FingerState::kSound : FingerState::kIdle;
+      frames[n].target[f] = glm::dvec3(t(n, f, 0), t(n, f, 1), t(n, f, 2));
+    }
+  }
+  return frames;
+}
+
+py::dict NamedNetworks(const WristNetworks& networks) {
+  py::dict named;
+  for (const auto& [name, net] : networks.Named()) named[py::str(name)] = py::cast(*net);
+  return named;
+}
+
+WristNetworks FromNetworks(const py::dict& networks, const std::string& kind) {
+  std::vector<std::pair<std::string, Mlp>> named;
+  for (const auto& [name, net] : networks) {
+    named.emplace_back(py::cast<std::string>(name), py::cast<Mlp>(net));
+  }
+  return WristNetworks::FromNamed(named, WristNetworkKindFromName(kind));
+}
+
+DoubleArray Predict(const WristNetworks& networks, const DoubleArray& targets,
+                    const BoolArray& constrained) {
+  const std::vector<FrameTargets> frames = ToFrames(targets, constrained);
+  DoubleArray out(
+      {static_cast<py::ssize_t>(frames.size()), static_cast<py::ssize_t>(kWristParameterCount)});
+  double* o = out.mutable_data();
+  {
+    py::gil_scoped_release release;
+    WristNetworkWorkspace workspace = networks.MakeWorkspace();
+    for (size_t n = 0; n < frames.size(); ++n) {
+      WristParameters p = WristParameters::Constant(std::numeric_limits<double>::quiet_NaN());
+      networks.Predict(frames[n], workspace, &p);
+      std::copy(p.data(), p.data() + kWristParameterCount, o + n * kWristParameterCount);
+    }
+  }
+  return out;
+}
+
+// Calls a Python progress callback from C++ code that runs without the GIL.
+std::function<void(int, int)> WithGil(const std::function<void(int, int)>& progress) {
+  if (!progress) return {};
+  return [progress](int done, int total) {
+    py::gil_scoped_acquire acquire;
+    progress(done, total);
+  };
+}
+
+// The examples as arrays, shared by every accessor.
+py::dict ExampleArrays(const WristExampleSet& set) {
+  const py::ssize_t n = static_cast<py::ssize_t>(set.examples.size());
+  DoubleArray targets({n, static_cast<py::ssize_t>(kFingerCount), py::ssize_t{3}});
+  BoolArray constrained({n, static_cast<py::ssize_t>(kFingerCount)});
+  IntArray strings({n, static_cast<py::ssize_t>(kFingerCount)});
+  IntArray states({n, static_cast<py::ssize_t>(kFingerCount)});
+  DoubleArray hand_x({n});
+  DoubleArray wrist({n, static_cast<py::ssize_t>(kWristParameterCount)});
+  DoubleArray g({n});
+  auto t = targets.mutable_unchecked<3>();
+  auto c = constrained.mutable_unchecked<2>();
+  auto s = strings.mutable_unchecked<2>();
+  auto st = states.mutable_unchecked<2>();
+  auto w = wrist.mutable_unchecked<2>();
+  for (py::ssize_t k = 0; k < n; ++k) {
+    const WristExample& e = set.examples[k];
+    for (int f = 0; f < kFingerCount; ++f) {
+      for (int i = 0; i < 3; ++i) t(k, f, i) = e.targets.target[f][i];
+      c(k, f) = e.targets.pad_constrained[f];
+      s(k, f) = e.targets.string[f];
+      st(k, f) = static_cast<int>(e.targets.state[f]);
+    }
+    for (int i = 0; i < kWristParameterCount; ++i) w(k, i) = e.wrist[i];
+    hand_x.mutable_at(k) = e.targets.hand_position_x_m;
+    g.mutable_at(k) = e.g;
+  }
+  py::dict d;
+  d["targets"] = targets;
+  d["constrained"] = constrained;
+  d["string"] = strings;
+  d["state"] = states;
+  d["hand_position_x_m"] = hand_x;
+  d["wrist"] = wrist;
+  d["g"] = g;
+  return d;
+}
+
+// The inverse of ExampleArrays (the counts of sampled and infeasible frames are not kept).
+WristExampleSet ExamplesFromArrays(const py::dict& arrays) {
+  const auto item = [&](const char* key) {
+    if (!arrays.contains(key))
+      throw std::invalid_argument(std::string("arrays has no '") + key + "'");
+    return arrays[key];
+  };
+  const DoubleArray targets = py::cast<DoubleArray>(item("targets"));
+  const BoolArray constrained = py::cast<BoolArray>(item("constrained"));
+  std::vector<FrameTargets> frames = ToFrames(targets, constrained);
+  const py::ssize_t n = targets.shape(0);
+  const IntArray strings = py::cast<IntArray>(item("string"));
+  const IntArray states = py::cast<IntArray>(item("state"));
+  const DoubleArray hand_x = py::cast<DoubleArray>(item("hand_position_x_m"));
+  const DoubleArray wrist = py::cast<DoubleArray>(item("wrist"));
+  const DoubleArray g = py::cast<DoubleArray>(item("g"));
+  RequireShape(strings, "string", {n, kFingerCount}, "(N, 4)");
+  RequireShape(states, "state", {n, kFingerCount}, "(N, 4)");
+  RequireShape(hand_x, "hand_position_x_m", {n}, "(N,)");
+  RequireShape(wrist, "wrist", {n, kWristParameterCount}, "(N, 6)");
+  RequireShape(g, "g", {n}, "(N,)");
+  for (const DoubleArray* a : {&hand_x, &wrist, &g}) RequireFinite(*a, "arrays");
+  WristExampleSet set;
+  set.examples.resize(n);
+  for (py::ssize_t k = 0; k < n; ++k) {
+    WristExample& e = set.examples[k];
+    e.targets = frames[k];
+    for (int f = 0; f < kFingerCount; ++f) {
+      const int state = states.at(k, f);
+      if (state < 0 || state >= kFingerStateCount) {
+        throw std::invalid_argument("state must be 0..5, got " + std::to_string(state));
+      }
+      e.targets.state[f] = static_cast<FingerState>(state);
+      e.targets.string[f] = strings.at(k, f);
+    }
+    e.targets.hand_position_x_m = hand_x.at(k);
+    for (int i = 0; i < kWristParameterCount; ++i) e.wrist[i] = wrist.at(k, i);
+    e.g = g.at(k);
+  }
+  set.sampled = static_cast<int>(n);
+  return set;
+}
+
+py::dict SummaryArrays(const WristTrainSummary& summary) {
+  py::list names, curves, validation_curves, statuses;
+  for (size_t k = 0; k < summary.names.size(); ++k) {
+    names.append(summary.names[k]);
+    const TrainSummary& s = summary.summaries[k];
+    DoubleArray curve({static_cast<py::ssize_t>(s.cost_per_epoch.size())});
+    std::copy(s.cost_per_epoch.begin(), s.cost_per_epoch.end(), curve.mutable_data());
+    curves.append(curve);
+    DoubleArray validation({static_cast<py::ssize_t>(s.validation_cost_per_epoch.size())});
+    std::copy(s.validation_cost_per_epoch.begin(), s.validation_cost_per_epoch.end(),
+              validation.mutable_data());
+    validation_curves.append(validation);
+    statuses.append(TrainStatusName(s.status));
+  }
+  py::dict d;
+  d["names"] = names;
+  d["training_examples"] = summary.training_examples;
+  d["validation_examples"] = summary.validation_examples;
+  d["cost_per_epoch"] = curves;
+  d["validation_cost_per_epoch"] = validation_curves;
+  d["status"] = statuses;
+  std::vector<int> epochs, best;
+  std::vector<double> initial_cost, final_cost, final_validation;
+  for (const TrainSummary& s : summary.summaries) {
+    epochs.push_back(s.epochs);
+    best.push_back(s.best_epoch);
+    initial_cost.push_back(s.initial_cost);
+    final_cost.push_back(s.final_cost);
+    final_validation.push_back(s.final_validation_cost);
+  }
+  d["epochs"] = epochs;
+  d["best_epoch"] = best;
+  d["initial_cost"] = initial_cost;
+  d["final_cost"] = final_cost;
+  d["final_validation_cost"] = final_validation;
+  return d;
+}
+
+std::vector<FingeredNote> ToNotes(const py::dict& notes) {
+  const auto column = [&](const char* key) {
+    if (!notes.contains(key))
+      throw std::invalid_argument(std::string("notes has no '") + key + "'");
+    return notes[key];
+  };
+  const DoubleArray onset = py::cast<DoubleArray>(column("onset_s"));
+  const py::ssize_t m = onset.size();
+  const DoubleArray duration = py::cast<DoubleArray>(column("duration_s"));
+  const IntArray pitch = py::cast<IntArray>(column("pitch"));
+  const IntArray string = py::cast<IntArray>(column("string"));
+  const IntArray finger = py::cast<IntArray>(column("finger"));
+  const IntArray position = py::cast<IntArray>(column("position"));
+  const IntArray frame = py::cast<IntArray>(column("hand_frame"));
+  for (const py::array* a : std::initializer_list<const py::array*>{&duration, &pitch, &string,
+                                                                    &finger, &position, &frame}) {
+    if (a->size() != m) throw std::invalid_argument("the notes' columns must have one length");
+  }
+  std::vector<FingeredNote> out(m);
+  for (py::ssize_t j = 0; j < m; ++j) {
+    FingeredNote& n = out[j];
+    n.onset_s = onset.at(j);
+    n.duration_s = duration.at(j);
+    n.pitch_midi = pitch.at(j);
+    n.string = string.at(j);
+    n.finger = finger.at(j);
+    n.position = position.at(j);
+    n.hand_frame = frame.at(j);
+  }
+  return out;
+}
+
+std::vector<HandPose> ToPoses(const DoubleArray& wrist_position,
+                              const DoubleArray& wrist_orientation,
+                              const DoubleArray& finger_angles, const DoubleArray& thumb_angles) {
+  RequireShape(wrist_position, "wrist_position", {-1, 3}, "(N, 3)");
+  const py::ssize_t n = wrist_position.shape(0);
+  RequireShape(wrist_orientation, "wrist_orientation", {n, 4}, "(N, 4)");
+  RequireShape(finger_angles, "finger_angles", {n, kFingerCount, kAnglesPerDigit}, "(N, 4, 4)");
+  RequireShape(thumb_angles, "thumb_angles", {n, kAnglesPerDigit}, "(N, 4)");
+  for (const DoubleArray* a :
+       {&wrist_position, &wrist_orientation, &finger_angles, &thumb_angles}) {
+    RequireFinite(*a, "poses");
+  }
+  std::vector<HandPose> poses(n);
+  for (py::ssize_t i = 0; i < n; ++i) {
+    HandPose& pose = poses[i];
+    pose.wrist.position =
+        glm::dvec3(wrist_position.at(i, 0), wrist_position.at(i, 1), wrist_position.at(i, 2));
+    pose.wrist.orientation =
+        glm::normalize(glm::dquat(wrist_orientation.at(i, 0), wrist_orientation.at(i, 1),
+                                  wrist_orientation.at(i, 2), wrist_orientation.at(i, 3)));
+    for (int f = 0; f < kFingerCount; ++f) {
+      for (int k = 0; k < kAnglesPerDigit; ++k) pose.angles[f][k] = finger_angles.at(i, f, k);
+    }
+    for (int k = 0; k < kAnglesPerDigit; ++k) pose.angles[kThumb][k] = thumb_angles.at(i, k);
+  }
+  return poses;
+}
+
+py::dict ComparisonArrays(const std::vector<NetworkWristComparison>& rows) {
+  const py::ssize_t n = static_cast<py::ssize_t>(rows.size());
+  const py::ssize_t six = kWristParameterCount, terms = kGTermCount;
+  IntArray frame({n}), member({n});
+  DoubleArray optimised({n, six}), training({n, six}), predicted({n, six});
+  BoolArray training_feasible({n}), reaches({n}), feasible({n});
+  DoubleArray g_optimised({n}), g_predicted({n}), terms_optimised({n, terms}),
+      terms_predicted({n, terms});
+  for (py::ssize_t k = 0; k < n; ++k) {
+    const NetworkWristComparison& c = rows[k];
+    frame.mutable_at(k) = c.frame;
+    member.mutable_at(k) = c.member;
+    for (int i = 0; i < kWristParameterCount; ++i) {
+      optimised.mutable_at(k, i) = c.optimised[i];
+      training.mutable_at(k, i) = c.training[i];
+      predicted.mutable_at(k, i) = c.predicted[i];
+    }
+    training_feasible.mutable_at(k) = c.training_feasible;
+    reaches.mutable_at(k) = c.reaches;
+    feasible.mutable_at(k) = c.feasible;
+    g_optimised.mutable_at(k) = c.g_optimised;
+    g_predicted.mutable_at(k) = c.g_predicted;
+    for (int i = 0; i < kGTermCount; ++i) {
+      terms_optimised.mutable_at(k, i) = c.terms_optimised[i];
+      terms_predicted.mutable_at(k, i) = c.terms_predicted[i];
+    }
+  }
+  py::dict d;
+  d["frame"] = frame;
+  d["member"] = member;
+  d["optimised"] = optimised;
+  d["training"] = training;
+  d["predicted"] = predicted;
+  d["training_feasible"] = training_feasible;
+  d["reaches"] = reaches;
+  d["feasible"] = feasible;
+  d["g_optimised"] = g_optimised;
+  d["g_predicted"] = g_predicted;
+  d["terms_optimised"] = terms_optimised;
+  d["terms_predicted"] = terms_predicted;
+  return d;
+}
+
+}  // namespace
+
+void BindWristNetworks(py::module_& m) {
+  m.def(
+      "wrist_network_member",
+      [](const BoolArray& constrained) {
+        RequireShape(constrained, "constrained", {kFingerCount}, "(4,)");
+        std::array<bool, kFingerCount> c{};
+        for (int f = 0; f < kFingerCount; ++f) c[f] = constrained.at(f);
+        return WristNetworkMember(c);
+      },
+      py::arg("constrained"),
+      "Member of the paper's set that the constrained fingers (4,) bool pick: 0..3 the "
+      "1-finger networks NN_1..NN_4, 4..9 the pairs NN_12, NN_13, NN_14, NN_23, NN_24, "
+      "NN_34 of the lowest and highest constrained finger; -1 for none.");
+  m.def("wrist_network_member_name", &WristNetworkMemberName, py::arg("member"),
+        "The member's name in network files: '1'..'4', '12'..'34'.");
+
+  py::class_<WristNetworks>(
+      m, "WristNetworks",
+      "Networks from the constrained fingers' pad targets to the six wrist parameters "
+      "(position in the violin frame, metres; rotation vector in radians about the wrist "
+      "module's reference playing orientation): the paper's set (kind 'paper_set') or one "
+      "single network (kind 'single').")
+      .def_static("paper_set", &WristNetworks::PaperSet, py::arg("seed") = 0,
+                  "The paper's set with random initial weights: per member a position "
+                  "network (3-3 or 6-3) and an orientation network (3-6-3 or 6-6-3), binary "
+                  "sigmoid.")
+      .def_static(
+          "single",
+          [](const std::vector<int>& hidden, const std::string& activation, std::uint64_t seed) {
+            return WristNetworks::Single(hidden, ActivationFromName(activation), seed);
+          },
+          py::arg("hidden") = std::vector<int>{64, 64}, py::arg("activation") = "tanh",
+          py::arg("seed") = 0,
+          "One network 16 -> hidden -> 6 (four pad targets and four active flags in), "
+          "`activation` on the hidden layers, linear output.")
+      .def_static("from_networks", &FromNetworks, py::arg("networks"),
+                  py::arg("kind") = "paper_set",
+                  "From named networks (a dict name -> Mlp, as load_networks returns): "
+                  "position_<member> and orientation_<member> for the set, 'single' for the "
+                  "single network; other names are ignored.")
+      .def("networks", &NamedNetworks,
+           "Copies of the networks by file name (for save_networks), in a fixed order.")
+      .def_property_readonly("kind",
+                             [](const WristNetworks& n) { return WristNetworkKindName(n.kind()); })
+      .def_property_readonly("parameter_count", &WristNetworks::parameter_count,
+                             "Weights and biases in all.")
+      .def("predict", &Predict, py::arg("targets"), py::arg("constrained"),
+           "Wrist parameters (N, 6) for pad targets (N, 4, 3) (violin frame, metres) with "
+           "constrained flags (N, 4); NaN rows where no finger is constrained.");
+
+  py::class_<WristExampleOptions>(
+      m, "WristExampleOptions",
+      "The sampling of fingertip configurations and the training-mode solve (see "
+      "wrist_networks.hpp for each default's source).")
+      .def(py::init<>())
+      .def_readwrite("samples", &WristExampleOptions::samples)
+      .def_readwrite("seed", &WristExampleOptions::seed)
+      .def_readwrite("lowest_frame", &WristExampleOptions::lowest_frame)
+      .def_readwrite("highest_frame", &WristExampleOptions::highest_frame)
+      .def_readwrite("pair_share", &WristExampleOptions::pair_share)
+      .def_readwrite("in_between_share", &WristExampleOptions::in_between_share)
+      .def_readwrite("fifth_share", &WristExampleOptions::fifth_share)
+      .def_readwrite("lifted_share", &WristExampleOptions::lifted_share)
+      .def_readwrite("lift_max_m", &WristExampleOptions::lift_max_m)
+      .def_readwrite("starts", &WristExampleOptions::starts)
+      .def_readwrite("start_position_m", &WristExampleOptions::start_position_m)
+      .def_readwrite("start_rotation_rad", &WristExampleOptions::start_rotation_rad)
+      .def_readwrite("threads", &WristExampleOptions::threads)
+      .def("validate", &WristExampleOptions::Validate,
+           "Raise ValueError naming the first bad setting.");
+
+  py::class_<WristExampleSet>(m, "WristExampleSet",
+                              "Training examples: the feasible sampled frames and their "
+                              "training-mode wrists.")
+      .def_static("from_arrays", &ExamplesFromArrays, py::arg("arrays"),
+                  "Examples from the dict that `arrays` gives (e.g. saved with numpy).")
+      .def_property_readonly("arrays", &ExampleArrays,
+                             "Dict of arrays over the N examples: targets (N, 4, 3) metres, "
+                             "constrained (N, 4) bool, string (N, 4) (-1 none), state (N, 4) "
+                             "finger states, hand_position_x_m (N,), wrist (N, 6) "
+                             "parameters, g (N,).")
+      .def("__len__", [](const WristExampleSet& s) { return s.examples.size(); })
+      .def_readonly("sampled", &WristExampleSet::sampled)
+      .def_readonly("infeasible", &WristExampleSet::infeasible)
+      .def_readonly("evaluations", &WristExampleSet::evaluations);
+
+  m.def(
+      "generate_wrist_examples",
+      [](const HandModel& hand, const ViolinModel& violin, const WristExampleOptions& options,
+         const std::function<void(int, int)>& progress) {
+        const auto callback = WithGil(progress);
+        py::gil_scoped_release release;
+        return GenerateWristExamples(hand, violin, options, callback);
+      },
+      py::arg("hand"), py::arg("violin"), py::arg("options"), py::arg("progress") = nullptr,
+      "Sample options.samples fingertip configurations and solve each in training mode; "
+      "progress(done, total) is called now and then. Deterministic given options.seed.");
+
+  m.def(
+      "train_wrist_networks",
+      [](WristNetworks& networks, const WristExampleSet& examples, int epochs,
+         double validation_share, int validation_patience, int threads, std::uint64_t seed,
+         const std::string& recipe, const std::function<void(int, int)>& progress) {
+        WristTrainOptions options =
+            recipe == "adam" ? WristTrainOptions::SingleNetworkTrainOptions() : WristTrainOptions();
+        if (recipe != "adam" && recipe != "paper") {
+          throw std::invalid_argument("recipe must be 'paper' or 'adam', got '" + recipe + "'");
+        }
+        options.train.max_epochs = epochs;
+        options.train.seed = seed;
+        options.train.validation_patience = validation_patience;
+        options.validation_share = validation_share;
+        options.threads = threads;
+        const auto callback = WithGil(progress);
+        WristTrainSummary summary;
+        {
+          py::gil_scoped_release release;
+          summary = TrainWristNetworks(networks, examples.examples, options, callback);
+        }
+        return SummaryArrays(summary);
+      },
+      py::arg("networks"), py::arg("examples"), py::kw_only(), py::arg("epochs"),
+      py::arg("validation_share") = WristTrainOptions().validation_share,
+      py::arg("validation_patience") = 0, py::arg("threads") = 1, py::arg("seed") = 0,
+      py::arg("recipe") = "paper", py::arg("progress") = nullptr,
+      "Train each network on its share of the examples: recipe 'paper' (online SGD, "
+      "learning rate 0.04) or 'adam' (Adam 1e-3, batches of 32). Returns a dict per network "
+      "(names, examples, cost curves, status).");
+
+  m.def(
+      "compare_network_wrists",
+      [](const WristNetworks& networks, const py::dict& notes, const DoubleArray& wrist_position,
+         const DoubleArray& wrist_orientation, const DoubleArray& finger_angles,
+         const DoubleArray& thumb_angles, double fps, const HandModel& hand,
+         const ViolinModel& violin, const WristExampleOptions& training,
+         const std::function<void(int, int)>& progress) {
+        const std::vector<FingeredNote> fingered = ToNotes(notes);
+        const std::vector<HandPose> poses =
+            ToPoses(wrist_position, wrist_orientation, finger_angles, thumb_angles);
+        const auto callback = WithGil(progress);
+        std::vector<NetworkWristComparison> rows;
+        {
+          py::gil_scoped_release release;
+          rows = CompareNetworkWrists(hand, violin, fingered, poses, fps, TimelineOptions(),
+                                      WristOptions(), networks, training, callback);
+        }
+        return ComparisonArrays(rows);
+      },
+      py::arg("networks"), py::arg("notes"), py::arg("wrist_position"),
+      py::arg("wrist_orientation"), py::arg("finger_angles"), py::arg("thumb_angles"),
+      py::arg("fps"), py::arg("hand"), py::arg("violin"), py::arg("training"),
+      py::arg("progress") = nullptr,
+      "The networks against the optimiser on every frame with a constrained finger of an "
+      "optimisation-mode performance (its notes dict and per-frame poses at fps): per frame "
+      "(M rows) frame, member, the wrist parameters (M, 6) optimised, training (the "
+      "training-mode optimiser on the frame's targets) and predicted, training_feasible, "
+      "reaches (IK puts every stop within 0.5 mm at the networks' wrist), feasible, and "
+      "the optimisation mode's G (and its terms) at the optimised and the predicted wrist.");
+}
+
+}  // namespace violinhand::bindings

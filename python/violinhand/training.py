@@ -1,0 +1,252 @@
+"""Training the wrist networks (paper section 6) from the wrist optimiser.
+
+`train()` samples fingertip configurations over every string, positions 1 to 10 and every
+finger combination the fingering can produce, solves each with the wrist optimisation in
+training mode (C++: violinhand._core.generate_wrist_examples), and trains the paper's network
+set (online backpropagation, learning rate 0.04) and, beyond the paper, one single network
+(tanh hidden layers, Adam) on the same examples (violinhand._core.train_wrist_networks). It
+writes both into one network file (violinhand.save_networks: the set's networks
+position_<m> and orientation_<m>, m = 1..4, 12..34, and "single") and a loss-curve PNG.
+The same arguments give the same weights, bit for bit, on any thread count.
+
+The weights inside the package (DEFAULT_WEIGHTS) were made by the command recorded in the
+README; `load_wrist_networks()` reads them.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from violinhand import _core, files
+from violinhand.mlp_io import load_networks, save_networks
+
+__all__ = [
+    "DEFAULT_WEIGHTS",
+    "NETWORK_KINDS",
+    "TrainingResult",
+    "load_examples",
+    "load_wrist_networks",
+    "save_examples",
+    "train",
+]
+
+NETWORK_KINDS = ("paper_set", "single")
+# Hidden layers of the single network: two of 64 tanh units (beyond the paper, sections 6.3
+# and 11), some forty times the paper set's weights and still a few microseconds a frame.
+SINGLE_HIDDEN = (64, 64)
+SINGLE_ACTIVATION = "tanh"
+# Early stopping: epochs without a better validation cost before training stops (10 % of
+# each network's examples are held out for it).
+PATIENCE_EPOCHS = 100
+SINGLE_PATIENCE_EPOCHS = 30
+
+
+def _default_weights() -> Path:
+    return Path(str(resources.files("violinhand") / "data" / "wrist_networks.npz"))
+
+
+DEFAULT_WEIGHTS = _default_weights()
+
+
+@dataclass(frozen=True)
+class TrainingResult:
+    """What train() made: the networks, how they were made, and the files written."""
+
+    networks: dict[str, _core.WristNetworks]  # by kind: "paper_set", "single"
+    example_set: _core.WristExampleSet  # what they were trained on
+    examples: int  # feasible examples trained on
+    sampled: int  # configurations drawn
+    infeasible: int  # dropped: the optimiser found no feasible wrist
+    evaluations: int  # evaluations of G while making the examples
+    generation_s: float
+    training_s: dict[str, float]  # by kind
+    summaries: dict[str, dict[str, Any]]  # by kind: per network curves, epochs, costs
+    output: Path | None
+    loss_curve: Path | None
+
+
+def load_wrist_networks(
+    path: str | os.PathLike[str] | None = None, kind: str = "paper_set"
+) -> _core.WristNetworks:
+    """The wrist networks of kind `kind` ("paper_set" or "single") from a network file written
+    by train(); the package's default weights without `path`."""
+    if kind not in NETWORK_KINDS:
+        raise ValueError(f"kind must be one of {', '.join(NETWORK_KINDS)}, got {kind!r}")
+    source = DEFAULT_WEIGHTS if path is None else Path(path)
+    return _core.WristNetworks.from_networks(load_networks(source), kind)
+
+
+def save_examples(path: str | os.PathLike[str], examples: _core.WristExampleSet) -> None:
+    """Write training examples as an .npz of their arrays (WristExampleSet.arrays),
+    atomically."""
+    target = files.check_output_path(path, [".npz"])
+    with files.atomic_output(target) as temporary, open(temporary, "wb") as file:
+        np.savez(file, **examples.arrays)
+
+
+def load_examples(path: str | os.PathLike[str]) -> _core.WristExampleSet:
+    """Examples that save_examples wrote."""
+    with np.load(path, allow_pickle=False) as data:
+        return _core.WristExampleSet.from_arrays({key: data[key] for key in data.files})
+
+
+@contextmanager
+def _bar(total: int, desc: str, enabled: bool) -> Iterator[Callable[[int, int], None] | None]:
+    if not enabled:
+        yield None
+        return
+    with tqdm(total=total, desc=desc, unit=" " + desc.split()[-1], leave=False) as bar:
+
+        def update(done: int, _total: int) -> None:
+            bar.update(done - bar.n)
+
+        yield update
+
+
+def _generate(
+    samples: int, seed: int, starts: int, threads: int, progress: bool
+) -> _core.WristExampleSet:
+    options = _core.WristExampleOptions()
+    options.samples = samples
+    options.seed = seed
+    options.starts = starts
+    options.threads = threads
+    options.validate()
+    with _bar(samples, "sampling examples", progress) as update:
+        return _core.generate_wrist_examples(_core.Hand.adult(), _core.Violin(), options, update)
+
+
+def _train_kind(
+    kind: str,
+    examples: _core.WristExampleSet,
+    epochs: int,
+    seed: int,
+    threads: int,
+    progress: bool,
+) -> tuple[_core.WristNetworks, dict[str, Any], float]:
+    if kind == "paper_set":
+        networks = _core.WristNetworks.paper_set(seed)
+        recipe, patience = "paper", PATIENCE_EPOCHS
+    else:
+        networks = _core.WristNetworks.single(list(SINGLE_HIDDEN), SINGLE_ACTIVATION, seed)
+        recipe, patience = "adam", SINGLE_PATIENCE_EPOCHS
+    count = len(networks.networks())
+    start = time.perf_counter()
+    with _bar(count, f"training {kind} networks", progress) as update:
+        summary = _core.train_wrist_networks(
+            networks,
+            examples,
+            epochs=epochs,
+            validation_patience=patience,
+            threads=threads,
+            seed=seed,
+            recipe=recipe,
+            progress=update,
+        )
+    return networks, summary, time.perf_counter() - start
+
+
+def plot_loss_curves(summaries: dict[str, dict[str, Any]], path: str | os.PathLike[str]) -> None:
+    """Training and validation cost per epoch of every network (log scale), one panel per
+    kind, as a PNG written atomically."""
+    from matplotlib import colormaps
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(6.0 * len(summaries), 4.5), layout="constrained")
+    FigureCanvasAgg(figure)
+    axes = figure.subplots(1, len(summaries), squeeze=False)[0]
+    for ax, (kind, summary) in zip(axes, summaries.items(), strict=True):
+        colours = iter(colormaps["tab20"](np.linspace(0, 1, max(len(summary["names"]), 2))))
+        for name, curve, validation in zip(
+            summary["names"],
+            summary["cost_per_epoch"],
+            summary["validation_cost_per_epoch"],
+            strict=True,
+        ):
+            if len(curve) == 0:
+                continue
+            colour = next(colours)
+            epochs = np.arange(1, len(curve) + 1)
+            ax.semilogy(epochs, curve, color=colour, lw=1.0, label=name)
+            if len(validation):
+                ax.semilogy(epochs, validation, color=colour, lw=0.8, ls=":")
+        ax.set_title(f"{kind}: training (solid) and validation (dotted) cost")
+        ax.set_xlabel("epoch")
+        ax.set_ylabel("E, network units")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=6, ncol=2)
+    with files.atomic_output(Path(path)) as temporary:
+        figure.savefig(temporary, dpi=110)
+
+
+def train(
+    samples: int = 20000,
+    epochs: int = 2000,
+    seed: int = 0,
+    output: str | os.PathLike[str] | None = None,
+    *,
+    kinds: tuple[str, ...] = NETWORK_KINDS,
+    starts: int = 4,
+    threads: int | None = None,
+    loss_curve: str | os.PathLike[str] | None = None,
+    examples: _core.WristExampleSet | None = None,
+    progress: bool = True,
+) -> TrainingResult:
+    """Make `samples` training examples with the wrist optimiser (each from `starts` starts)
+    and train the networks of `kinds` for at most `epochs` epochs (early stopping on 10 %
+    held out); `seed` fixes the examples and the weights. With `output` (.npz) the networks
+    are written there; with `loss_curve` (.png) the cost curves. `examples` skips the
+    sampling and trains on those. `threads` defaults to every core."""
+    if samples < 1 or epochs < 1:
+        raise ValueError(f"samples and epochs must be >= 1, got {samples} and {epochs}")
+    if not kinds or any(kind not in NETWORK_KINDS for kind in kinds):
+        raise ValueError(f"kinds must be among {', '.join(NETWORK_KINDS)}, got {kinds!r}")
+    target = None if output is None else files.check_output_path(output, [".npz"])
+    curve = None if loss_curve is None else files.check_output_path(loss_curve, [".png"])
+    threads = threads or os.cpu_count() or 1
+
+    start = time.perf_counter()
+    if examples is None:
+        examples = _generate(samples, seed, starts, threads, progress)
+    generation_s = time.perf_counter() - start
+    if len(examples) == 0:
+        raise ValueError("the optimiser found no feasible example to train on")
+
+    networks: dict[str, _core.WristNetworks] = {}
+    summaries: dict[str, dict[str, Any]] = {}
+    training_s: dict[str, float] = {}
+    for kind in kinds:
+        networks[kind], summaries[kind], training_s[kind] = _train_kind(
+            kind, examples, epochs, seed, threads, progress
+        )
+    if target is not None:
+        named: dict[str, _core.Mlp] = {}
+        for kind_networks in networks.values():
+            named.update(kind_networks.networks())
+        save_networks(target, named)
+    if curve is not None:
+        plot_loss_curves(summaries, curve)
+    return TrainingResult(
+        networks=networks,
+        example_set=examples,
+        examples=len(examples),
+        sampled=examples.sampled,
+        infeasible=examples.infeasible,
+        evaluations=examples.evaluations,
+        generation_s=generation_s,
+        training_s=training_s,
+        summaries=summaries,
+        output=target,
+        loss_curve=curve,
+    )

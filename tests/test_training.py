@@ -1,0 +1,187 @@
+"""The wrist networks from Python: training from the optimiser, network files, the CLI, and
+the weights shipped in the package."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import violinhand
+from violinhand import _core, cli, training
+
+SMALL = dict(samples=10, epochs=15, starts=1, progress=False)
+
+
+@pytest.fixture(scope="module")
+def examples() -> _core.WristExampleSet:
+    options = violinhand.WristExampleOptions()
+    options.samples = 24
+    options.starts = 1
+    options.seed = 4
+    return _core.generate_wrist_examples(violinhand.Hand.adult(), violinhand.Violin(), options)
+
+
+def _weights(result: training.TrainingResult) -> dict[str, np.ndarray]:
+    arrays: dict[str, np.ndarray] = {}
+    for networks in result.networks.values():
+        for name, net in networks.networks().items():
+            for key, value in net.to_arrays().items():
+                arrays[f"{name}/{key}"] = value
+    return arrays
+
+
+def _numpy_forward(data: dict[str, np.ndarray], name: str, x: np.ndarray) -> np.ndarray:
+    """The saved format's formula (mlp_io) in numpy, from the file's arrays alone."""
+    h = data[f"{name}/input_scale"] * x + data[f"{name}/input_offset"]
+    activations = {
+        "binary_sigmoid": lambda s: 1.0 / (1.0 + np.exp(-s)),
+        "tanh": np.tanh,
+        "relu": lambda s: np.maximum(s, 0.0),
+        "linear": lambda s: s,
+    }
+    for layer, activation in enumerate(data[f"{name}/activations"]):
+        weights = data[f"{name}/layer{layer}/weights"]
+        biases = data[f"{name}/layer{layer}/biases"]
+        h = activations[str(activation)](h @ weights.T + biases)
+    return (h - data[f"{name}/output_offset"]) / data[f"{name}/output_scale"]
+
+
+def test_the_constrained_fingers_pick_the_member_of_their_extremes() -> None:
+    names = {}
+    for mask in range(16):
+        constrained = np.array([(mask >> f) & 1 for f in range(4)], dtype=bool)
+        member = violinhand.wrist_network_member(constrained)
+        if mask == 0:
+            assert member == -1
+            continue
+        down = np.flatnonzero(constrained) + 1
+        expected = str(down[0]) if down[0] == down[-1] else f"{down[0]}{down[-1]}"
+        assert violinhand.wrist_network_member_name(member) == expected
+        names[expected] = member
+    assert sorted(names.values()) == list(range(10))
+
+
+def test_examples_come_from_the_optimiser_and_round_trip_through_a_file(
+    examples: _core.WristExampleSet, tmp_path
+) -> None:
+    arrays = examples.arrays
+    n = len(examples)
+    assert examples.sampled == 24 and n + examples.infeasible == 24 and n >= 20
+    assert arrays["targets"].shape == (n, 4, 3) and arrays["wrist"].shape == (n, 6)
+    assert np.all(arrays["constrained"].sum(axis=1) >= 1)
+    # Every constrained pad lies on a string's stop: within the fingerboard, near the strings.
+    on = arrays["targets"][arrays["constrained"]]
+    assert np.all((on[:, 0] > 0.0) & (on[:, 0] < violinhand.Violin().fingerboard_length_m))
+    assert np.all(np.abs(on[:, 1]) < 0.02)
+    path = tmp_path / "examples.npz"
+    training.save_examples(path, examples)
+    back = training.load_examples(path)
+    for key, value in arrays.items():
+        np.testing.assert_array_equal(back.arrays[key], value, err_msg=key)
+
+
+def test_retraining_with_the_same_seed_gives_the_same_weights(
+    examples: _core.WristExampleSet, tmp_path
+) -> None:
+    first = training.train(seed=3, examples=examples, threads=1, **SMALL)
+    second = training.train(seed=3, examples=examples, threads=2, **SMALL)
+    a, b = _weights(first), _weights(second)
+    assert a.keys() == b.keys()
+    for key in a:
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+    other = _weights(training.train(seed=4, examples=examples, threads=2, **SMALL))
+    assert not np.array_equal(other["position_1/layer0/weights"], a["position_1/layer0/weights"])
+    # From the sampling on: the same seed samples and solves the same examples.
+    fresh = training.train(seed=3, threads=2, kinds=("paper_set",), **SMALL)
+    again = training.train(seed=3, threads=1, kinds=("paper_set",), **SMALL)
+    for key in ("targets", "wrist"):
+        np.testing.assert_array_equal(fresh.example_set.arrays[key], again.example_set.arrays[key])
+    np.testing.assert_array_equal(
+        fresh.networks["paper_set"].networks()["orientation_13"].to_arrays()["layer1/weights"],
+        again.networks["paper_set"].networks()["orientation_13"].to_arrays()["layer1/weights"],
+    )
+
+
+def test_training_learns_and_writes_the_networks_and_the_loss_curve(
+    examples: _core.WristExampleSet, tmp_path
+) -> None:
+    output, curve = tmp_path / "w.npz", tmp_path / "loss.png"
+    result = training.train(
+        seed=1, examples=examples, output=output, loss_curve=curve, **{**SMALL, "epochs": 60}
+    )
+    assert result.output == output and output.exists()
+    assert curve.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    for kind in training.NETWORK_KINDS:
+        summary = result.summaries[kind]
+        assert sum(summary["training_examples"]) + sum(summary["validation_examples"]) == (
+            len(examples) * (2 if kind == "paper_set" else 1)
+        )
+        assert sum(summary["final_cost"]) < sum(summary["initial_cost"]), kind
+    # The file holds both kinds; each loads and predicts as the trained networks do.
+    arrays = examples.arrays
+    for kind in training.NETWORK_KINDS:
+        loaded = training.load_wrist_networks(output, kind)
+        assert loaded.kind == kind
+        np.testing.assert_array_equal(
+            loaded.predict(arrays["targets"], arrays["constrained"]),
+            result.networks[kind].predict(arrays["targets"], arrays["constrained"]),
+        )
+    with pytest.raises(ValueError, match="kind"):
+        training.load_wrist_networks(output, "both")
+    with pytest.raises(ValueError, match=r"\.npz"):
+        training.train(examples=examples, output=tmp_path / "w.txt", **SMALL)
+
+
+def test_the_cli_trains_and_reports(tmp_path, capsys) -> None:
+    output = tmp_path / "weights.npz"
+    status = cli.main(
+        ["train", "--samples", "6", "--epochs", "5", "--seed", "2", "-o", str(output), "--quiet"]
+    )
+    assert status == cli.EXIT_OK
+    printed = capsys.readouterr().out
+    assert "examples" in printed and str(output) in printed
+    assert (tmp_path / "weights-loss.png").exists()
+    assert training.load_wrist_networks(output).parameter_count == 732
+    assert cli.main(["train", "--samples", "0", "-o", str(output), "--quiet"]) == cli.EXIT_BAD_INPUT
+
+
+def test_the_shipped_weights_load_and_match_a_numpy_forward_pass() -> None:
+    assert training.DEFAULT_WEIGHTS.is_file()
+    with np.load(training.DEFAULT_WEIGHTS, allow_pickle=False) as file:
+        data = {key: file[key] for key in file.files}
+    networks = violinhand.load_wrist_networks()
+    assert networks.kind == "paper_set" and networks.parameter_count == 732
+    rng = np.random.default_rng(0)
+    count = 200
+    constrained = rng.random((count, 4)) < 0.5
+    constrained[~constrained.any(axis=1), 1] = True
+    violin = violinhand.Violin()
+    targets = np.zeros((count, 4, 3))
+    for n in range(count):
+        frame = rng.integers(1, 12)
+        for f in np.flatnonzero(constrained[n]):
+            targets[n, f] = violin.stop_point(int(rng.integers(0, 4)), int(frame + f)).pad_target
+    predicted = networks.predict(targets, constrained)
+    for n in range(count):
+        down = np.flatnonzero(constrained[n])
+        lowest, highest = down[0] + 1, down[-1] + 1
+        name = str(lowest) if lowest == highest else f"{lowest}{highest}"
+        x = targets[n, down[[0, -1]]].ravel() if lowest != highest else targets[n, down[0]]
+        expected = np.concatenate(
+            [
+                _numpy_forward(data, f"position_{name}", x),
+                _numpy_forward(data, f"orientation_{name}", x),
+            ]
+        )
+        np.testing.assert_allclose(predicted[n], expected, rtol=0, atol=1e-12)
+    # The single network is shipped beside the set.
+    single = violinhand.load_wrist_networks(kind="single")
+    flags = constrained.astype(float)
+    scale, offset = data["single/input_scale"], data["single/input_offset"]
+    centre = (-offset / scale)[:12].reshape(4, 3)
+    x = np.where(constrained[:, :, None], targets, centre).reshape(count, 12)
+    expected = _numpy_forward(data, "single", np.concatenate([x, flags], axis=1))
+    np.testing.assert_allclose(single.predict(targets, constrained), expected, rtol=0, atol=1e-12)
+    # No constrained finger, no prediction.
+    none = networks.predict(targets[:2], np.zeros((2, 4), dtype=bool))
+    assert np.all(np.isnan(none))
