@@ -10,7 +10,7 @@
 #include <memory>
 #include <vector>
 
-#include "violinhand/motion/wrist_networks.hpp"
+#include "violinhand/motion/synthesis.hpp"
 
 namespace violinhand {
 namespace {
@@ -79,11 +79,12 @@ BENCHMARK_F(NetworkFixture, OptimisedWristSameFrames)(benchmark::State& state) {
 }
 
 BENCHMARK_F(NetworkFixture, NnModeFrame)(benchmark::State& state) {
-  const NetworkWristOptions options;
+  const SynthesisOptions options;
   int n = 0;
   for (auto _ : state) {
-    const FrameSolution solution = SolveFrameWithNetworks(*solver_, *networks_, workspace_, options,
-                                                          targets_[n], previous_[n], kDt);
+    const FrameSolution solution =
+        SolveFrameWithNetworks(*solver_, *networks_, workspace_, options.networks, targets_[n],
+                               previous_[n], kDt, options.wrist_top_turn_rate_rad_s);
     benchmark::DoNotOptimize(solution.g);
     n = (n + 1) % kFrames;
   }

@@ -15,6 +15,7 @@ from scipy.spatial.distance import cdist
 
 import violinhand
 from violinhand import _core
+from violinhand.api import MODES
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 # A pad's soft tissue yields half a millimetre: the tolerance of every contact check.
@@ -34,9 +35,10 @@ def piece(request: pytest.FixtureRequest) -> violinhand.Score:
     return violinhand.load_score(EXAMPLES / f"{name[request.param]}.musicxml")
 
 
-@pytest.fixture(scope="module")
-def performance(piece: violinhand.Score) -> violinhand.Performance:
-    return violinhand.animate(piece, fps=60, progress=False)
+@pytest.fixture(scope="module", params=MODES)
+def performance(piece: violinhand.Score, request: pytest.FixtureRequest) -> violinhand.Performance:
+    """Each piece in each mode: every physical check below runs on both."""
+    return violinhand.animate(piece, fps=60, mode=request.param, progress=False)
 
 
 def held_stops(performance: violinhand.Performance) -> np.ndarray:
@@ -178,10 +180,15 @@ def test_the_bow_reverses_exactly_at_bow_changes_and_stays_on_its_hair(
     assert np.all(reversal | ~at_change | (v[:-1] == 0.0))
 
 
-def test_animate_plays_the_papers_piece_and_writes_usd(tmp_path: Path) -> None:
+@pytest.mark.parametrize("mode", MODES)
+def test_animate_plays_the_papers_piece_and_writes_usd(tmp_path: Path, mode: str) -> None:
     output = tmp_path / "piece1.usda"
     p = violinhand.animate(
-        EXAMPLES / "g_major_broken_octaves.musicxml", output=output, fps=30, progress=False
+        EXAMPLES / "g_major_broken_octaves.musicxml",
+        output=output,
+        fps=30,
+        mode=mode,
+        progress=False,
     )
     assert output.is_file()
     assert len(p.notes) == 16
@@ -205,8 +212,8 @@ def test_animate_plays_the_papers_piece_and_writes_usd(tmp_path: Path) -> None:
         ({"fps": "60"}, "fps"),
         ({"tempo": 0}, "tempo"),
         ({"tempo": math.inf}, "tempo"),
-        ({"mode": "nn"}, "mode"),
         ({"mode": "fast"}, "mode"),
+        ({"mode": "optimise"}, "mode"),
         ({"output": "piece.txt"}, "usda"),
     ],
 )
@@ -223,3 +230,26 @@ def test_a_score_can_be_retimed_and_animated_from_notes() -> None:
     np.testing.assert_allclose(slow.notes.onset_s, [0, 1, 2, 3])
     np.testing.assert_allclose(fast.notes.onset_s, [0, 0.5, 1, 1.5])
     assert len(fast) < len(slow)
+
+
+def test_nn_mode_is_the_default_and_takes_its_wrists_from_the_networks() -> None:
+    score = violinhand.Score.from_notes(
+        [67, 69, 71, 74, 76, 79], [0, 1, 2, 3, 4, 5], [1, 1, 1, 1, 1, 1], tempo=120
+    )
+    sources = violinhand.WRIST_SOURCES
+    default = violinhand.animate(score, fps=30, progress=False)
+    used = {sources[s] for s in default.wrist_source}
+    assert "networks" in used and "optimised" not in used
+    assert np.all(default.iterations[default.wrist_source == sources.index("networks")] == 0)
+    optimised = violinhand.animate(score, fps=30, mode="optimize", progress=False)
+    assert {sources[s] for s in optimised.wrist_source} <= {"optimised", "approaching"}
+    # The shipped file named, or its networks given, are the default networks.
+    named = violinhand.animate(
+        score, fps=30, networks=violinhand.training.DEFAULT_WEIGHTS, progress=False
+    )
+    np.testing.assert_array_equal(named.wrist_position, default.wrist_position)
+    other_kind = next(k for k in violinhand.training.NETWORK_KINDS if k != "paper_set")
+    other = violinhand.animate(
+        score, fps=30, networks=violinhand.load_wrist_networks(kind=other_kind), progress=False
+    )
+    assert not np.array_equal(other.wrist_position, default.wrist_position)

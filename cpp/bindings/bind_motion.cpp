@@ -1,4 +1,4 @@
-// Module motion: the synthesis driver of the optimisation mode and its settings.
+// Module motion: the synthesis driver (optimisation and NN mode) and its settings.
 #include <pybind11/functional.h>
 #include <pybind11/stl.h>
 
@@ -45,6 +45,7 @@ py::dict ToDict(const Performance& p) {
   auto iterations = Empty<int32_t>({n});
   auto feasible = Empty<bool>({n});
   auto thumb_residual = Empty<double>({n});
+  auto wrist_source = Empty<int32_t>({n});
   auto t = time.mutable_unchecked<1>();
   auto wp = wrist_position.mutable_unchecked<2>();
   auto wo = wrist_orientation.mutable_unchecked<2>();
@@ -63,6 +64,7 @@ py::dict ToDict(const Performance& p) {
   auto it = iterations.mutable_unchecked<1>();
   auto fe = feasible.mutable_unchecked<1>();
   auto tr = thumb_residual.mutable_unchecked<1>();
+  auto ws = wrist_source.mutable_unchecked<1>();
   for (py::ssize_t i = 0; i < n; ++i) {
     const HandPose& pose = p.poses[i];
     t(i) = p.time_s[i];
@@ -95,6 +97,7 @@ py::dict ToDict(const Performance& p) {
     it(i) = p.iterations[i];
     fe(i) = p.feasible[i] != 0;
     tr(i) = p.thumb_residual_m[i];
+    ws(i) = static_cast<int32_t>(p.wrist_source[i]);
   }
   const py::ssize_t m = static_cast<py::ssize_t>(p.notes.size());
   auto onset = Empty<double>({m});
@@ -146,6 +149,7 @@ py::dict ToDict(const Performance& p) {
   out["iterations"] = iterations;
   out["feasible"] = feasible;
   out["thumb_residual_m"] = thumb_residual;
+  out["wrist_source"] = wrist_source;
   out["notes"] = notes;
   out["refingerings"] = p.refingerings;
   out["refingered_notes"] = p.refingered_notes;
@@ -193,6 +197,7 @@ void BindMotion(py::module_& m) {
       .def_readwrite("wrist_top_turn_rate_rad_s", &SynthesisOptions::wrist_top_turn_rate_rad_s)
       .def_readwrite("settle_frames", &SynthesisOptions::settle_frames)
       .def_readwrite("max_refingerings", &SynthesisOptions::max_refingerings)
+      .def_readwrite("networks", &SynthesisOptions::networks, "NN mode's settings.")
       .def("validate", &SynthesisOptions::Validate,
            "Raise ValueError naming the first bad setting.");
 
@@ -205,7 +210,8 @@ void BindMotion(py::module_& m) {
          const std::optional<SynthesisOptions>& synthesis_options,
          const std::optional<HandModel>& hand_model, const std::optional<ViolinModel>& violin_model,
          const std::optional<FingeringOptions>& fingering_options, bool search_again,
-         const std::optional<std::function<void(int, int)>>& progress) {
+         const std::optional<std::function<void(int, int)>>& progress,
+         const WristNetworks* networks) {
         RequireShape(pitch, "pitch", {-1}, "(M,)");
         const py::ssize_t m = pitch.shape(0);
         RequireFinite(onset_s, "onset_s");
@@ -248,7 +254,8 @@ void BindMotion(py::module_& m) {
         Performance performance;
         {
           py::gil_scoped_release release;
-          performance = Synthesize(hand, violin, std::move(notes), options, refingering, report);
+          performance =
+              Synthesize(hand, violin, std::move(notes), options, refingering, report, networks);
         }
         return ToDict(performance);
       },
@@ -257,14 +264,16 @@ void BindMotion(py::module_& m) {
       py::arg("string"), py::arg("finger"), py::arg("position"), py::arg("hand_frame"),
       py::arg("options") = py::none(), py::arg("hand") = py::none(), py::arg("violin") = py::none(),
       py::arg("fingering_options") = py::none(), py::arg("search_again") = true,
-      py::arg("progress") = py::none(),
-      "The optimisation mode: notes (M,) arrays (score: pitch, onset_s, duration_s, velocity, "
+      py::arg("progress") = py::none(), py::arg("networks") = py::none(),
+      "The optimisation mode, or with `networks` (WristNetworks) NN mode: notes (M,) arrays "
+      "(score: pitch, onset_s, duration_s, velocity, "
       "chord, slur, the score's own string/finger marks or -1; fingering: string, finger, "
       "position, hand_frame or -1) -> a dict of per-frame arrays (N frames at options.fps from "
       "time 0; shapes as in violinhand.Performance), per-note fingering ('notes') and "
       "diagnostics. With search_again, a frame that cannot be made feasible makes the "
       "fingering search forbid that placement and search again (fingering_options, None = "
-      "the defaults); hand None = the adult hand; "
+      "the defaults); hand None = the adult hand; wrist_source (N,) codes: 0 optimised, "
+      "1 networks, 2 networks then polished, 3 drifting to the rest pose, 4 approaching a jump; "
       "progress(done, total) is called now and then. Runs without the GIL.");
 }
 

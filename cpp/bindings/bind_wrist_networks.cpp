@@ -348,6 +348,15 @@ void BindWristNetworks(py::module_& m) {
            "Wrist parameters (N, 6) for pad targets (N, 4, 3) (violin frame, metres) with "
            "constrained flags (N, 4); NaN rows where no finger is constrained.");
 
+  py::class_<NetworkWristOptions>(m, "NetworkWristOptions",
+                                  "NN mode's settings: the drift to the rest pose with no "
+                                  "constrained finger, and the polish of infeasible frames.")
+      .def(py::init<>())
+      .def_readwrite("rest_time_constant_s", &NetworkWristOptions::rest_time_constant_s)
+      .def_readwrite("polish_infeasible", &NetworkWristOptions::polish_infeasible)
+      .def("validate", &NetworkWristOptions::Validate,
+           "Raise ValueError naming the first bad setting.");
+
   py::class_<WristExampleOptions>(
       m, "WristExampleOptions",
       "The sampling of fingertip configurations and the training-mode solve (see "

@@ -181,8 +181,17 @@ FrameSolution FrameSolver::SolveWithWrist(const FrameTargets& targets, const Han
   velocity_ = velocity_before;
   BeginFrame(targets, previous, dt_s);
   WristParameters p = ToWristParameters(options_, unit);
-  const PowellSummary summary = MinimizeWrist(p);
-  return Complete(FromWristParameters(options_, p), summary);
+  const PowellSummary polish = MinimizeWrist(p);
+  out = Complete(FromWristParameters(options_, p), polish);
+  if (out.feasible) return out;
+  // Still infeasible: the wrist lies in another valley than the one Powell went down. Solve
+  // the frame as the optimisation mode does, from the previous wrist (with its restarts).
+  velocity_ = velocity_before;
+  out = Solve(targets, previous, dt_s);
+  out.wrist_summary.iterations += polish.iterations;
+  out.wrist_summary.evaluations += polish.evaluations;
+  out.evaluations += polish.evaluations;
+  return out;
 }
 
 FrameSolution FrameSolver::Complete(const WristState& wrist, const PowellSummary& summary) {

@@ -110,6 +110,7 @@ void ResizeFrames(Performance& p, int frames) {
   p.iterations.resize(frames);
   p.feasible.resize(frames);
   p.thumb_residual_m.resize(frames);
+  p.wrist_source.resize(frames);
 }
 
 }  // namespace
@@ -136,6 +137,7 @@ void SynthesisOptions::Validate() const {
   timeline.Validate();
   bow.Validate();
   wrist.Validate();
+  networks.Validate();
   thumb_ik.Validate();
 }
 
@@ -196,7 +198,8 @@ Refingering SearchRefingering(const FingeringModel& model, std::vector<Fingering
 
 Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
                        std::vector<FingeredNote> notes, const SynthesisOptions& options,
-                       const Refingering& refingering, const SynthesisProgress& progress) {
+                       const Refingering& refingering, const SynthesisProgress& progress,
+                       const WristNetworks* networks) {
   options.Validate();
   if (notes.empty()) throw std::invalid_argument("notes must not be empty");
   const std::vector<FingeredNote> first_fingering = notes;
@@ -209,12 +212,31 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
   ResizeFrames(p, frames);
   FrameSolver solver(hand, violin, options.wrist);
   const DigitModel& thumb = hand.digits[kThumb];
+  // A frame's solve in the mode asked for, and where its wrist came from.
+  WristNetworkWorkspace workspace;
+  if (networks) workspace = networks->MakeWorkspace();
+  const auto solve = [&](const FrameTargets& targets, const HandPose& previous,
+                         WristSource* source) {
+    if (!networks) {
+      *source = WristSource::kOptimised;
+      return solver.Solve(targets, previous, dt);
+    }
+    NetworkFrameInfo info;
+    FrameSolution solution =
+        SolveFrameWithNetworks(solver, *networks, workspace, options.networks, targets, previous,
+                               dt, options.wrist_top_turn_rate_rad_s, &info);
+    *source = !info.predicted ? WristSource::kRestDrift
+              : info.polished ? WristSource::kPolished
+                              : WristSource::kNetworks;
+    return solution;
+  };
 
   // The hand starts settled in the first frame's pose.
   const FrameTargets start = timeline.TargetsAt(0.0);
   HandPose previous = solver.RestPose(start.hand_position_x_m);
   for (int k = 0; k < options.settle_frames; ++k) {
-    const HandPose settled = solver.Solve(start, previous, dt).pose;
+    WristSource source;
+    const HandPose settled = solve(start, previous, &source).pose;
     const double moved = glm::length(settled.wrist.position - previous.wrist.position);
     previous = settled;
     if (moved < kSettled_m) break;
@@ -224,7 +246,8 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
   // Each frame's targets, kept for the frames a jump of the wrist makes the driver redo.
   std::vector<FrameTargets> frame_targets(frames);
   // Stores the solved frame n with the thumb placed on the neck.
-  const auto record = [&](int n, const FrameTargets& targets, FrameSolution& solution) {
+  const auto record = [&](int n, const FrameTargets& targets, FrameSolution& solution,
+                          WristSource source) {
     HandPose& pose = solution.pose;
     const ThumbPlacement thumb_placement =
         PlaceThumb(hand, violin, options, pose.wrist, targets.hand_position_x_m,
@@ -242,6 +265,7 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
     p.evaluations[n] = solution.evaluations;
     p.iterations[n] = solution.wrist_summary.iterations;
     p.feasible[n] = solution.feasible ? 1 : 0;
+    p.wrist_source[n] = source;
   };
   // How far beyond the top speeds the wrist moves from one frame to the next: 1 at them.
   const auto overspeed = [&](const WristState& from, const WristState& to) {
@@ -254,7 +278,8 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
   // it are solved again with the wrist on its way there, a little below the top speeds.
   // Kept only if it makes the fastest step of those frames slower and leaves every frame as
   // feasible as it was.
-  const auto approach = [&](int n, int lengthen, FrameSolution& solution) -> bool {
+  const auto approach = [&](int n, int lengthen, FrameSolution& solution,
+                            WristSource& source) -> bool {
     if (!solution.feasible) return false;  // nothing to set off for
     const WristState to = solution.pose.wrist;
     const double jump = overspeed(p.poses[n - 1].wrist, to);
@@ -289,8 +314,11 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
       before = redone.back().pose;
     }
     if (worst_after >= worst_before) return false;
-    for (int j = base + 1; j < n; ++j) record(j, frame_targets[j], redone[j - base - 1]);
+    for (int j = base + 1; j < n; ++j) {
+      record(j, frame_targets[j], redone[j - base - 1], WristSource::kApproaching);
+    }
     solution = redone.back();
+    source = WristSource::kApproaching;
     ++p.approached_jumps;
     return true;
   };
@@ -308,7 +336,8 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
       }
       if (replanned) targets = timeline.TargetsAt(t);
     }
-    FrameSolution solution = solver.Solve(targets, previous, dt);
+    WristSource source;
+    FrameSolution solution = solve(targets, previous, &source);
 
     // A finger on the string that cannot reach its stop is the fingering's to change. A
     // collision is not: in these frames it comes from a finger in the air next to a pressing
@@ -346,9 +375,9 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
     frame_targets[n] = targets;
     // An approach may still leave a smaller jump: approach again, or over more frames.
     for (int round = 0; n > 0 && round < kApproachRounds; ++round) {
-      if (!approach(n, 1, solution) && !approach(n, 2, solution)) break;
+      if (!approach(n, 1, solution, source) && !approach(n, 2, solution, source)) break;
     }
-    record(n, targets, solution);
+    record(n, targets, solution, source);
     previous = p.poses[n];
     ++n;
     if (progress && (n % kProgressEvery == 0 || n == frames)) progress(n, frames);

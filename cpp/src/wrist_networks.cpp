@@ -29,6 +29,11 @@ constexpr int kOrientationHidden = 6;
 // example has no real previous frame, so any frame-rate interval serves.
 constexpr double kTrainingDt_s = 1.0 / 60.0;
 
+// The networks' wrist is followed at this share of the top speeds: just below them, so that
+// the turn measured again between the two orientations (an arccosine near 1, which rounding
+// shifts by about 1e-8 rad) stays within them.
+constexpr double kTopSpeedShare = 1.0 - 1e-6;
+
 bool IsSingleFinger(int member) { return member < kFingerCount; }
 
 // A seed of its own for each (seed, index): SplitMix64's finaliser (Steele, Lea and Flood
@@ -74,13 +79,6 @@ void ParallelFor(int count, int threads, const Work& work,
   for (std::thread& thread : pool) thread.join();
   if (failure) std::rethrow_exception(failure);
   if (progress) progress(count, count);
-}
-
-// Moves `from` toward `to` by at most `max_step` (Euclidean, in the vector's own unit).
-Eigen::Vector3d Limited(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double max_step) {
-  const Eigen::Vector3d step = to - from;
-  const double length = step.norm();
-  return length <= max_step ? to : from + step * (max_step / length);
 }
 
 }  // namespace
@@ -558,32 +556,43 @@ void NetworkWristOptions::Validate() const {
   Require(rest_time_constant_s > 0.0 && std::isfinite(rest_time_constant_s),
           "NetworkWristOptions.rest_time_constant_s must be > 0, got " +
               std::to_string(rest_time_constant_s));
-  Require(max_turn_rate_rad_s > 0.0, "NetworkWristOptions.max_turn_rate_rad_s must be > 0, got " +
-                                         std::to_string(max_turn_rate_rad_s));
 }
 
 FrameSolution SolveFrameWithNetworks(FrameSolver& solver, const WristNetworks& networks,
                                      WristNetworkWorkspace& workspace,
                                      const NetworkWristOptions& options,
                                      const FrameTargets& targets, const HandPose& previous,
-                                     double dt_s, NetworkFrameInfo* info) {
+                                     double dt_s, double top_turn_rate_rad_s,
+                                     NetworkFrameInfo* info) {
   const WristOptions& wrist_options = solver.options();
-  const WristParameters from = ToWristParameters(wrist_options, previous.wrist);
   WristParameters p;
   NetworkFrameInfo frame;
   frame.member = WristNetworkMember(targets.pad_constrained);
   frame.predicted = networks.Predict(targets, workspace, &p);
+  WristState wrist;
   if (frame.predicted) {
-    p.head<3>() = Limited(from.head<3>(), p.head<3>(), solver.hand().wrist_top_speed_mps * dt_s);
-    p.tail<3>() = Limited(from.tail<3>(), p.tail<3>(), options.max_turn_rate_rad_s * dt_s);
+    wrist = FromWristParameters(wrist_options, p);
+    const glm::dvec3 step = wrist.position - previous.wrist.position;
+    const double distance = glm::length(step);
+    const double reach = kTopSpeedShare * solver.hand().wrist_top_speed_mps * dt_s;
+    if (distance > reach) wrist.position = previous.wrist.position + step * (reach / distance);
+    // The turn between the two orientations, the shorter way round.
+    const double cosine =
+        std::min(1.0, std::abs(glm::dot(previous.wrist.orientation, wrist.orientation)));
+    const double turn = 2.0 * std::acos(cosine), most = kTopSpeedShare * top_turn_rate_rad_s * dt_s;
+    if (turn > most) {
+      wrist.orientation = glm::slerp(previous.wrist.orientation, wrist.orientation, most / turn);
+    }
   } else {
+    const WristParameters from = ToWristParameters(wrist_options, previous.wrist);
     const WristParameters rest = ToWristParameters(
         wrist_options,
         ReferenceWrist(solver.hand(), solver.violin(), wrist_options, targets.hand_position_x_m));
-    p = rest + (from - rest) * std::exp(-dt_s / options.rest_time_constant_s);
+    wrist = FromWristParameters(
+        wrist_options, rest + (from - rest) * std::exp(-dt_s / options.rest_time_constant_s));
   }
-  FrameSolution solution = solver.SolveWithWrist(
-      targets, previous, dt_s, FromWristParameters(wrist_options, p), options.polish_infeasible);
+  FrameSolution solution =
+      solver.SolveWithWrist(targets, previous, dt_s, wrist, options.polish_infeasible);
   frame.polished = solution.wrist_summary.evaluations > 0;
   if (info) *info = frame;
   return solution;

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <vector>
 
+#include "constant_networks.hpp"
 #include "wrist_geometry.hpp"
 
 namespace violinhand {
@@ -338,6 +339,46 @@ TEST(Synthesis, AnInfeasibleFrameMakesTheSearchFingerAgain) {
   }
   EXPECT_EQ(changed, p.refingered_notes);
   ExpectPhysical(p, hand, violin, options);
+}
+
+// NN mode with networks that hold the wrist at one pose, that of second position: the
+// frames they leave infeasible are polished by the optimiser, and the piece stays physical.
+TEST(Synthesis, NetworkModeTakesTheNetworksWristAndPolishesWhereItFails) {
+  const HandModel hand = HandModel::Adult();
+  const ViolinModel violin;
+  const SynthesisOptions options;
+  const WristParameters held = ToWristParameters(
+      options.wrist, ReferenceWrist(hand, violin, options.wrist, StopDistance(violin, 4)));
+  const WristNetworks networks = ConstantSet(held);
+  const Performance p = Synthesize(hand, violin, PieceOne(), options, {}, {}, &networks);
+  ExpectPhysical(p, hand, violin, options);
+  int from_networks = 0, polished = 0;
+  for (size_t n = 0; n < p.poses.size(); ++n) {
+    bool constrained = false;
+    for (int f = 0; f < kFingerCount; ++f) {
+      const FingerState s = p.finger_states[n][f];
+      constrained |= s == FingerState::kPush || s == FingerState::kSound || s == FingerState::kPull;
+    }
+    const WristSource source = p.wrist_source[n];
+    EXPECT_NE(source, WristSource::kOptimised) << "frame " << n;
+    if (source == WristSource::kRestDrift) EXPECT_FALSE(constrained) << "frame " << n;
+    if (source == WristSource::kNetworks) {
+      ++from_networks;
+      // On the straight way to the networks' wrist, at most at the top speed.
+      if (n > 0) {
+        const glm::dvec3 to = FromWristParameters(options.wrist, held).position;
+        const double before = glm::distance(p.poses[n - 1].wrist.position, to);
+        EXPECT_NEAR(glm::distance(p.poses[n].wrist.position, to),
+                    std::max(0.0, before - hand.wrist_top_speed_mps / options.fps), 1e-7)
+            << "frame " << n;
+      }
+    }
+    polished += source == WristSource::kPolished;
+    // The networks alone make no evaluation of G: the polish does.
+    if (source == WristSource::kNetworks) EXPECT_EQ(p.iterations[n], 0) << "frame " << n;
+  }
+  EXPECT_GT(from_networks, 0);
+  EXPECT_GT(polished, 0);
 }
 
 TEST(Synthesis, ArraysCoverEveryFrameAndReportProgress) {

@@ -6,10 +6,15 @@
 #include <cmath>
 #include <set>
 
+#include "constant_networks.hpp"
+#include "violinhand/motion/synthesis.hpp"
+
 namespace violinhand {
 namespace {
 
 constexpr double kDt60 = 1.0 / 60.0;
+// The synthesis' fastest wrist turn.
+const double kTurnRate = SynthesisOptions().wrist_top_turn_rate_rad_s;
 
 struct Fixture {
   HandModel hand = HandModel::Adult();
@@ -64,31 +69,6 @@ std::vector<double> ReferenceForward(const Mlp& net, const std::vector<double>& 
   for (size_t k = 0; k < h.size(); ++k)
     h[k] = (h[k] - net.output_map().offset[k]) / net.output_map().scale[k];
   return h;
-}
-
-// Makes `net` output `value` (data units) for every input: zero weights, and the output map
-// that sends the constant sigmoid output to it.
-void MakeConstant(Mlp& net, const std::vector<double>& value) {
-  std::vector<double> zero(net.parameter_count(), 0.0);
-  net.set_parameters(zero);
-  const std::vector<double> h = ReferenceForward(net, std::vector<double>(net.input_size(), 0.0));
-  AffineMap map{std::vector<double>(value.size(), 1.0), std::vector<double>(value.size())};
-  // With identity output scaling, h is the last layer's constant unit value.
-  for (size_t k = 0; k < value.size(); ++k) {
-    const double unit = h[k] * net.output_map().scale[k] + net.output_map().offset[k];
-    map.offset[k] = unit - value[k];
-  }
-  net.set_output_map(map);
-}
-
-// A set of networks that predicts `p` for every member.
-WristNetworks ConstantSet(const WristParameters& p) {
-  WristNetworks networks = WristNetworks::PaperSet(3);
-  for (int m = 0; m < kWristNetworkMembers; ++m) {
-    MakeConstant(networks.network(2 * m), {p[0], p[1], p[2]});
-    MakeConstant(networks.network(2 * m + 1), {p[3], p[4], p[5]});
-  }
-  return networks;
 }
 
 TEST(WristNetworks, EveryActiveSetPicksTheMemberOfItsExtremeFingers) {
@@ -492,7 +472,7 @@ TEST(NetworkMode, NoConstrainedFingerDriftsToTheRestPoseWithTheTimeConstant) {
   NetworkFrameInfo info;
   const double dt = 0.1;
   const FrameSolution s =
-      SolveFrameWithNetworks(solver, set, workspace, options, open, previous, dt, &info);
+      SolveFrameWithNetworks(solver, set, workspace, options, open, previous, dt, kTurnRate, &info);
   EXPECT_FALSE(info.predicted);
   EXPECT_EQ(info.member, -1);
   EXPECT_FALSE(info.polished);
@@ -516,8 +496,8 @@ TEST(NetworkMode, TheWristFollowsTheNetworksAtMostAtTheHandsTopSpeed) {
   options.polish_infeasible = false;
   NetworkFrameInfo info;
   // From where the networks point: the wrist is the networks' and the frame feasible.
-  FrameSolution s =
-      SolveFrameWithNetworks(solver, set, workspace, options, t, optimised.pose, kDt60, &info);
+  FrameSolution s = SolveFrameWithNetworks(solver, set, workspace, options, t, optimised.pose,
+                                           kDt60, kTurnRate, &info);
   EXPECT_TRUE(info.predicted);
   EXPECT_EQ(WristNetworkMemberName(info.member), "2");
   EXPECT_LT((ToWristParameters(fx.options, s.pose.wrist) - target).norm(), 1e-12);
@@ -525,18 +505,26 @@ TEST(NetworkMode, TheWristFollowsTheNetworksAtMostAtTheHandsTopSpeed) {
   HandData data;
   ForwardKinematics(fx.hand, s.pose, data);
   EXPECT_LE(glm::distance(data.pad_point[1], t.target[1]), 0.0005);
-  // From 5 cm and 0.5 rad away: one frame covers top speed x dt and turn rate x dt.
+  // From 5 cm and 0.5 rad away: one frame covers top speed x dt and turn rate x dt (to a
+  // part in a million, the margin it keeps below them).
   HandPose far = optimised.pose;
   WristParameters away = target;
   away[0] -= 0.05;
   away[5] += 0.5;
   far.wrist = FromWristParameters(fx.options, away);
-  s = SolveFrameWithNetworks(solver, set, workspace, options, t, far, kDt60, &info);
-  const WristParameters got = ToWristParameters(fx.options, s.pose.wrist);
-  EXPECT_NEAR((got.head<3>() - away.head<3>()).norm(), fx.hand.wrist_top_speed_mps * kDt60, 1e-12);
-  EXPECT_NEAR((got.tail<3>() - away.tail<3>()).norm(), options.max_turn_rate_rad_s * kDt60, 1e-12);
-  EXPECT_GT(got[0], away[0]);
-  EXPECT_LT(got[5], away[5]);
+  s = SolveFrameWithNetworks(solver, set, workspace, options, t, far, kDt60, kTurnRate, &info);
+  const WristState& got = s.pose.wrist;
+  EXPECT_NEAR(glm::distance(got.position, far.wrist.position), fx.hand.wrist_top_speed_mps * kDt60,
+              2e-6 * fx.hand.wrist_top_speed_mps * kDt60);
+  // The turn between the orientations, from the rotation matrices' trace: 1 + 2 cos(angle).
+  const glm::dmat3 relative =
+      glm::mat3_cast(far.wrist.orientation) * glm::transpose(glm::mat3_cast(got.orientation));
+  const double trace = relative[0][0] + relative[1][1] + relative[2][2];
+  EXPECT_NEAR(std::acos(0.5 * (trace - 1.0)), kTurnRate * kDt60, 2e-6 * kTurnRate * kDt60);
+  // On the way toward the networks' wrist: both moves shrink the distance to it.
+  const WristParameters reached = ToWristParameters(fx.options, got);
+  EXPECT_LT((reached - target).norm(), (away - target).norm());
+  EXPECT_GT(reached[0], away[0]);
 }
 
 TEST(NetworkMode, APolishFromTheNetworksWristReachesAStopTheyMiss) {
@@ -558,12 +546,12 @@ TEST(NetworkMode, APolishFromTheNetworksWristReachesAStopTheyMiss) {
   options.polish_infeasible = false;
   NetworkFrameInfo info;
   const FrameSolution raw =
-      SolveFrameWithNetworks(solver, set, workspace, options, t, previous, kDt60, &info);
+      SolveFrameWithNetworks(solver, set, workspace, options, t, previous, kDt60, kTurnRate, &info);
   EXPECT_FALSE(raw.feasible);
   EXPECT_FALSE(info.polished);
   options.polish_infeasible = true;
   const FrameSolution polished =
-      SolveFrameWithNetworks(solver, set, workspace, options, t, previous, kDt60, &info);
+      SolveFrameWithNetworks(solver, set, workspace, options, t, previous, kDt60, kTurnRate, &info);
   EXPECT_TRUE(info.polished);
   EXPECT_GT(polished.wrist_summary.evaluations, 0);
   EXPECT_TRUE(polished.feasible);

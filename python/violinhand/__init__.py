@@ -15,6 +15,7 @@ from violinhand._core import (
     IkSummary,
     Mlp,
     MlpTrainSummary,
+    NetworkWristOptions,
     PlayingPose,
     PowellResult,
     PowellStatus,
@@ -35,12 +36,13 @@ from violinhand._core import (
 from violinhand.api import animate, finger
 from violinhand.fingering import Alternative, Fingering
 from violinhand.mlp_io import load_networks, save_networks
-from violinhand.performance import FINGER_STATES, Performance, PerformanceNotes
+from violinhand.performance import FINGER_STATES, WRIST_SOURCES, Performance, PerformanceNotes
 from violinhand.score import Score, load_score
 from violinhand.training import load_wrist_networks, train
 
 __all__ = [
     "FINGER_STATES",
+    "WRIST_SOURCES",
     "G_TERM_NAMES",
     "Alternative",
     "BowOptions",
@@ -57,6 +59,7 @@ __all__ = [
     "IkSummary",
     "Mlp",
     "MlpTrainSummary",
+    "NetworkWristOptions",
     "Performance",
     "PerformanceNotes",
     "PlayingPose",

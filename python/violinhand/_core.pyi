@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BowOptions', 'Digit', 'FingeringGraph', 'FingeringOptions', 'FingeringSolution', 'FrameSolution', 'FrameSolver', 'G_TERM_NAMES', 'Hand', 'HandKinematics', 'HandSpan', 'HandSpanOptions', 'IkBatchResult', 'IkOptions', 'IkResult', 'IkStatus', 'IkSummary', 'Mlp', 'MlpTrainSummary', 'PlayingPose', 'PowellResult', 'PowellStatus', 'StopPoint', 'SynthesisOptions', 'TimelineOptions', 'Violin', 'WristLikeProblem', 'WristObjective', 'WristOptions', 'bone_segments', 'fingering_hand_span', 'minimize_powell', 'position_number', 'skeleton_joint_parents', 'skeleton_joint_paths', 'skeleton_transforms', 'synthesize']
+__all__: list[str] = ['BowOptions', 'Digit', 'FingeringGraph', 'FingeringOptions', 'FingeringSolution', 'FrameSolution', 'FrameSolver', 'G_TERM_NAMES', 'Hand', 'HandKinematics', 'HandSpan', 'HandSpanOptions', 'IkBatchResult', 'IkOptions', 'IkResult', 'IkStatus', 'IkSummary', 'Mlp', 'MlpTrainSummary', 'NetworkWristOptions', 'PlayingPose', 'PowellResult', 'PowellStatus', 'StopPoint', 'SynthesisOptions', 'TimelineOptions', 'Violin', 'WristExampleOptions', 'WristExampleSet', 'WristLikeProblem', 'WristNetworks', 'WristObjective', 'WristOptions', 'bone_segments', 'compare_network_wrists', 'fingering_hand_span', 'generate_wrist_examples', 'minimize_powell', 'position_number', 'skeleton_joint_parents', 'skeleton_joint_paths', 'skeleton_transforms', 'synthesize', 'train_wrist_networks', 'wrist_network_member', 'wrist_network_member_name']
 class PlayingPose:
     """
     Where the violin sits in the world (Y up, player facing +Z).
@@ -1330,6 +1330,171 @@ class FrameSolver:
         """
         Solve one frame.
         """
+class WristNetworks:
+    """
+    Networks from the constrained fingers' pad targets to the six wrist parameters (position in the violin frame, metres; rotation vector in radians about the wrist module's reference playing orientation): the paper's set (kind 'paper_set') or one single network (kind 'single').
+    """
+    @staticmethod
+    def from_networks(networks: dict, kind: str = 'paper_set') -> WristNetworks:
+        """
+        From named networks (a dict name -> Mlp, as load_networks returns): position_<member> and orientation_<member> for the set, 'single' for the single network; other names are ignored.
+        """
+    @staticmethod
+    def paper_set(seed: typing.SupportsInt | typing.SupportsIndex = 0) -> WristNetworks:
+        """
+        The paper's set with random initial weights: per member a position network (3-3 or 6-3) and an orientation network (3-6-3 or 6-6-3), binary sigmoid.
+        """
+    @staticmethod
+    def single(hidden: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = [64, 64], activation: str = 'tanh', seed: typing.SupportsInt | typing.SupportsIndex = 0) -> WristNetworks:
+        """
+        One network 16 -> hidden -> 6 (four pad targets and four active flags in), `activation` on the hidden layers, linear output.
+        """
+    def networks(self) -> dict:
+        """
+        Copies of the networks by file name (for save_networks), in a fixed order.
+        """
+    def predict(self, targets: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], constrained: typing.Annotated[numpy.typing.ArrayLike, numpy.bool]) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Wrist parameters (N, 6) for pad targets (N, 4, 3) (violin frame, metres) with constrained flags (N, 4); NaN rows where no finger is constrained.
+        """
+    @property
+    def kind(self) -> str:
+        ...
+    @property
+    def parameter_count(self) -> int:
+        """
+        Weights and biases in all.
+        """
+class NetworkWristOptions:
+    """
+    NN mode's settings: the drift to the rest pose with no constrained finger, and the polish of infeasible frames.
+    """
+    polish_infeasible: bool
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first bad setting.
+        """
+    @property
+    def rest_time_constant_s(self) -> float:
+        ...
+    @rest_time_constant_s.setter
+    def rest_time_constant_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class WristExampleOptions:
+    """
+    The sampling of fingertip configurations and the training-mode solve (see wrist_networks.hpp for each default's source).
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first bad setting.
+        """
+    @property
+    def fifth_share(self) -> float:
+        ...
+    @fifth_share.setter
+    def fifth_share(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def highest_frame(self) -> int:
+        ...
+    @highest_frame.setter
+    def highest_frame(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def in_between_share(self) -> float:
+        ...
+    @in_between_share.setter
+    def in_between_share(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def lift_max_m(self) -> float:
+        ...
+    @lift_max_m.setter
+    def lift_max_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def lifted_share(self) -> float:
+        ...
+    @lifted_share.setter
+    def lifted_share(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def lowest_frame(self) -> int:
+        ...
+    @lowest_frame.setter
+    def lowest_frame(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def pair_share(self) -> float:
+        ...
+    @pair_share.setter
+    def pair_share(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def samples(self) -> int:
+        ...
+    @samples.setter
+    def samples(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        ...
+    @seed.setter
+    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def start_position_m(self) -> float:
+        ...
+    @start_position_m.setter
+    def start_position_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def start_rotation_rad(self) -> float:
+        ...
+    @start_rotation_rad.setter
+    def start_rotation_rad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def starts(self) -> int:
+        ...
+    @starts.setter
+    def starts(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def threads(self) -> int:
+        ...
+    @threads.setter
+    def threads(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class WristExampleSet:
+    """
+    Training examples: the feasible sampled frames and their training-mode wrists.
+    """
+    @staticmethod
+    def from_arrays(arrays: dict) -> WristExampleSet:
+        """
+        Examples from the dict that `arrays` gives (e.g. saved with numpy).
+        """
+    def __len__(self) -> int:
+        ...
+    @property
+    def arrays(self) -> dict:
+        """
+        Dict of arrays over the N examples: targets (N, 4, 3) metres, constrained (N, 4) bool, string (N, 4) (-1 none), state (N, 4) finger states, hand_position_x_m (N,), wrist (N, 6) parameters, g (N,).
+        """
+    @property
+    def evaluations(self) -> int:
+        ...
+    @property
+    def infeasible(self) -> int:
+        ...
+    @property
+    def sampled(self) -> int:
+        ...
 class TimelineOptions:
     """
     Settings of the active-finger timeline (seconds, metres).
@@ -1457,6 +1622,14 @@ class SynthesisOptions:
     def max_refingerings(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
+    def networks(self) -> NetworkWristOptions:
+        """
+        NN mode's settings.
+        """
+    @networks.setter
+    def networks(self, arg0: NetworkWristOptions) -> None:
+        ...
+    @property
     def settle_frames(self) -> int:
         ...
     @settle_frames.setter
@@ -1484,9 +1657,17 @@ def bone_segments(hand: Hand | None = None) -> dict:
     """
     The hand's visible body as rounded segments, each rigidly bound to one joint: a dict of 'name' (M names), 'joint' (M,) skeleton joint index, 'start' and 'end' (M, 3) in that joint's frame, metres, 'radius' (M, 2) radii at start and end, metres.
     """
+def compare_network_wrists(networks: WristNetworks, notes: dict, wrist_position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], wrist_orientation: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], finger_angles: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], thumb_angles: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], fps: typing.SupportsFloat | typing.SupportsIndex, hand: Hand, violin: Violin, training: WristExampleOptions, progress: collections.abc.Callable[[int, int], None] = None) -> dict:
+    """
+    The networks against the optimiser on every frame with a constrained finger of an optimisation-mode performance (its notes dict and per-frame poses at fps): per frame (M rows) frame, member, the wrist parameters (M, 6) optimised, training (the training-mode optimiser on the frame's targets) and predicted, training_feasible, reaches (IK puts every stop within 0.5 mm at the networks' wrist), feasible, and the optimisation mode's G (and its terms) at the optimised and the predicted wrist.
+    """
 def fingering_hand_span(hand: Hand, options: HandSpanOptions | None = None) -> HandSpan:
     """
     How far each finger of `hand` reaches along a string in one hand frame.
+    """
+def generate_wrist_examples(hand: Hand, violin: Violin, options: WristExampleOptions, progress: collections.abc.Callable[[int, int], None] = None) -> WristExampleSet:
+    """
+    Sample options.samples fingertip configurations and solve each in training mode; progress(done, total) is called now and then. Deterministic given options.seed.
     """
 def minimize_powell(fun: typing.Any, x0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], lower: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, upper: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, *, initial_step: typing.SupportsFloat | typing.SupportsIndex = 0.1, scale: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, ftol: typing.SupportsFloat | typing.SupportsIndex = 1e-08, ftol_absolute: typing.SupportsFloat | typing.SupportsIndex = 1e-20, xtol: typing.SupportsFloat | typing.SupportsIndex = 1e-06, line_tolerance: typing.SupportsFloat | typing.SupportsIndex = 0.001, max_iterations: typing.SupportsInt | typing.SupportsIndex = 200, max_evaluations: typing.SupportsInt | typing.SupportsIndex = 10000) -> PowellResult:
     """
@@ -1508,9 +1689,21 @@ def skeleton_transforms(wrist_position: typing.Annotated[numpy.typing.ArrayLike,
     """
     Joint transforms of N poses by forward kinematics. In: wrist_position (N, 3) metres, violin frame; wrist_orientation (N, 4) unit quaternions w, x, y, z (violin <- hand); finger_angles (N, 4, 4) radians [MCP flexion, MCP abduction, PIP, DIP] per finger index..little; thumb_angles (N, 4) radians [CMC flexion, CMC abduction, MCP, IP]. Out, a dict: 'translations' (N, 21, 3) joint origins in the parent frame, metres; 'rotations' (N, 21, 4) parent <- joint quaternions w, x, y, z, each on the previous frame's hemisphere; 'skeleton_transforms' (N, 21, 4, 4) violin frame <- joint, p' = M @ p.
     """
-def synthesize(pitch: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], onset_s: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], duration_s: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], velocity: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], chord: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], slur: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], score_string: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], score_finger: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], string: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], finger: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], position: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], hand_frame: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], options: SynthesisOptions | None = None, hand: Hand | None = None, violin: Violin | None = None, fingering_options: FingeringOptions | None = None, search_again: bool = True, progress: collections.abc.Callable[[int, int], None] | None = None) -> dict:
+def synthesize(pitch: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], onset_s: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], duration_s: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], velocity: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], chord: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], slur: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], score_string: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], score_finger: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], string: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], finger: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], position: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], hand_frame: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], options: SynthesisOptions | None = None, hand: Hand | None = None, violin: Violin | None = None, fingering_options: FingeringOptions | None = None, search_again: bool = True, progress: collections.abc.Callable[[int, int], None] | None = None, networks: WristNetworks = None) -> dict:
     """
-    The optimisation mode: notes (M,) arrays (score: pitch, onset_s, duration_s, velocity, chord, slur, the score's own string/finger marks or -1; fingering: string, finger, position, hand_frame or -1) -> a dict of per-frame arrays (N frames at options.fps from time 0; shapes as in violinhand.Performance), per-note fingering ('notes') and diagnostics. With search_again, a frame that cannot be made feasible makes the fingering search forbid that placement and search again (fingering_options, None = the defaults); hand None = the adult hand; progress(done, total) is called now and then. Runs without the GIL.
+    The optimisation mode, or with `networks` (WristNetworks) NN mode: notes (M,) arrays (score: pitch, onset_s, duration_s, velocity, chord, slur, the score's own string/finger marks or -1; fingering: string, finger, position, hand_frame or -1) -> a dict of per-frame arrays (N frames at options.fps from time 0; shapes as in violinhand.Performance), per-note fingering ('notes') and diagnostics. With search_again, a frame that cannot be made feasible makes the fingering search forbid that placement and search again (fingering_options, None = the defaults); hand None = the adult hand; wrist_source (N,) codes: 0 optimised, 1 networks, 2 networks then polished, 3 drifting to the rest pose, 4 approaching a jump; progress(done, total) is called now and then. Runs without the GIL.
+    """
+def train_wrist_networks(networks: WristNetworks, examples: WristExampleSet, *, epochs: typing.SupportsInt | typing.SupportsIndex, validation_share: typing.SupportsFloat | typing.SupportsIndex = 0.1, validation_patience: typing.SupportsInt | typing.SupportsIndex = 0, threads: typing.SupportsInt | typing.SupportsIndex = 1, seed: typing.SupportsInt | typing.SupportsIndex = 0, recipe: str = 'paper', progress: collections.abc.Callable[[int, int], None] = None) -> dict:
+    """
+    Train each network on its share of the examples: recipe 'paper' (online SGD, learning rate 0.04) or 'adam' (Adam 1e-3, batches of 32). Returns a dict per network (names, examples, cost curves, status).
+    """
+def wrist_network_member(constrained: typing.Annotated[numpy.typing.ArrayLike, numpy.bool]) -> int:
+    """
+    Member of the paper's set that the constrained fingers (4,) bool pick: 0..3 the 1-finger networks NN_1..NN_4, 4..9 the pairs NN_12, NN_13, NN_14, NN_23, NN_24, NN_34 of the lowest and highest constrained finger; -1 for none.
+    """
+def wrist_network_member_name(member: typing.SupportsInt | typing.SupportsIndex) -> str:
+    """
+    The member's name in network files: '1'..'4', '12'..'34'.
     """
 G_TERM_NAMES: tuple = ('wrist_shift', 'wrist_rest', 'finger_crossing', 'friction_cone', 'collision', 'joint_limits', 'ik_residual')
 __version__: str = '0.1.0'

@@ -17,9 +17,10 @@ from violinhand._core import Hand, Violin
 from violinhand.fingering import Fingering, _Request, forbidden_from, options_from, solve
 from violinhand.performance import Performance
 from violinhand.score import Score, load_score
+from violinhand.training import load_wrist_networks
 
 # The ways animate() finds the wrist in each frame.
-MODES = ("optimize",)
+MODES = ("nn", "optimize")
 # The highest frame rate animate() accepts: beyond it a frame is shorter than a millisecond.
 MAX_FPS = 1000.0
 
@@ -68,11 +69,12 @@ def animate(
     score: Score | str | os.PathLike | Any,
     output: str | os.PathLike | None = None,
     fps: float = 60,
-    mode: str = "optimize",
+    mode: str = "nn",
     part: str | int | None = None,
     tempo: float | None = None,
     hand: Hand | float | None = None,
     progress: bool = True,
+    networks: _core.WristNetworks | str | os.PathLike | None = None,
 ) -> Performance:
     """A violinist's left hand and bow playing `score`, frame by frame.
 
@@ -82,10 +84,14 @@ def animate(
             re-times it: quarter notes per minute).
         output: also write the performance as USD there (.usda, .usdc, .usdz).
         fps: frames per second, in (0, 1000].
-        mode: "optimize": the wrist of every frame by Powell's method on the evaluation
+        mode: "nn" (the default): the wrist of every frame from the wrist networks (paper
+            section 6), polished by the optimiser only where they leave a stop out of reach;
+            "optimize": the wrist of every frame by Powell's method on the evaluation
             function G (paper section 5).
         hand: a Hand, a size factor for the adult hand, or None for the adult hand.
         progress: show a progress bar (tqdm, on standard error).
+        networks: NN mode's networks: WristNetworks, or a network file `violinhand.train`
+            wrote; None for the weights shipped in the package.
 
     Returns:
         The Performance: per-frame arrays, the fingering played (the search's, with any
@@ -101,6 +107,8 @@ def animate(
         known = ", ".join(repr(m) for m in MODES)
         raise ValueError(f"mode must be one of {known}, got {mode!r}")
     hand = _hand_from(hand)
+    if mode == "nn" and not isinstance(networks, _core.WristNetworks):
+        networks = load_wrist_networks(networks)
     if output is not None:
         usd.check_output_path(output)
     if isinstance(score, Score):
@@ -140,6 +148,7 @@ def animate(
             options=options,
             hand=hand,
             progress=report,
+            networks=networks if mode == "nn" else None,
         )
     performance = Performance(arrays, compute_s=time.perf_counter() - started)
     if output is not None:

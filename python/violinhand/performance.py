@@ -17,7 +17,8 @@ Per frame (N frames at `fps` from time 0, the score's first beat), violin frame,
 
 Per note (index-aligned with the score): `notes` (onset_s, duration_s, pitch, string, finger,
 position, hand_frame). Diagnostics: g_terms (N, K) with g_term_names, evaluations and
-iterations per frame, feasible (N,), thumb_residual_m (N,), and per piece refingerings (times
+iterations per frame, feasible (N,), thumb_residual_m (N,), wrist_source (N,) codes of
+WRIST_SOURCES (where each frame's wrist came from), and per piece refingerings (times
 the fingering search was asked again), refingered_notes, infeasible_frames and
 approached_jumps (solved wrists beyond the top speeds, reached over the frames before them).
 """
@@ -34,9 +35,13 @@ import numpy as np
 
 from violinhand import files
 
-__all__ = ["FINGER_STATES", "Performance", "PerformanceNotes"]
+__all__ = ["FINGER_STATES", "WRIST_SOURCES", "Performance", "PerformanceNotes"]
 
 FINGER_STATES = ("idle", "pre_fly", "push", "sound", "pull", "post_fly")
+# Where a frame's wrist came from (C++ WristSource): Powell on G; the wrist networks; the
+# networks', polished by Powell where they left a stop out of reach; NN mode's drift to the
+# rest pose with no finger on the string; solved again on the way to a jump of the wrist.
+WRIST_SOURCES = ("optimised", "networks", "polished", "rest_drift", "approaching")
 
 
 def _frozen(values: Any, dtype: type) -> np.ndarray:
@@ -92,6 +97,7 @@ _FRAME_FIELDS = {
     "iterations": (np.int32, ()),
     "feasible": (np.bool_, ()),
     "thumb_residual_m": (np.float64, ()),
+    "wrist_source": (np.int32, ()),
 }
 
 
@@ -118,6 +124,7 @@ class Performance:
     iterations: np.ndarray
     feasible: np.ndarray
     thumb_residual_m: np.ndarray
+    wrist_source: np.ndarray
     notes: PerformanceNotes
     refingerings: int
     refingered_notes: int

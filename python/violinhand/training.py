@@ -31,6 +31,7 @@ from violinhand import _core, files
 from violinhand.mlp_io import load_networks, save_networks
 
 __all__ = [
+    "DEFAULT_KIND",
     "DEFAULT_WEIGHTS",
     "NETWORK_KINDS",
     "TrainingResult",
@@ -41,6 +42,9 @@ __all__ = [
 ]
 
 NETWORK_KINDS = ("paper_set", "single")
+# The kind animate() uses by default: the one with the smaller error on the held-out frames
+# of bench/nn_quality.py (README, "How good").
+DEFAULT_KIND = "paper_set"
 # Hidden layers of the single network: two of 64 tanh units (beyond the paper, sections 6.3
 # and 11), some forty times the paper set's weights and still a few microseconds a frame.
 SINGLE_HIDDEN = (64, 64)
@@ -76,10 +80,11 @@ class TrainingResult:
 
 
 def load_wrist_networks(
-    path: str | os.PathLike[str] | None = None, kind: str = "paper_set"
+    path: str | os.PathLike[str] | None = None, kind: str = DEFAULT_KIND
 ) -> _core.WristNetworks:
-    """The wrist networks of kind `kind` ("paper_set" or "single") from a network file written
-    by train(); the package's default weights without `path`."""
+    """The wrist networks of kind `kind` ("paper_set" or "single"; DEFAULT_KIND, the one NN
+    mode uses, by default) from a network file written by train(); the package's default
+    weights without `path`."""
     if kind not in NETWORK_KINDS:
         raise ValueError(f"kind must be one of {', '.join(NETWORK_KINDS)}, got {kind!r}")
     source = DEFAULT_WEIGHTS if path is None else Path(path)

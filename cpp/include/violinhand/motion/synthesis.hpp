@@ -1,8 +1,8 @@
-// The synthesis driver of the optimisation mode: a fingered score -> the active-finger
-// timeline -> per frame the wrist and finger solve -> the thumb on the neck -> the bow ->
-// a Performance. When a frame cannot be made feasible because a finger cannot reach its
-// stop, it asks the fingering search for another fingering with that placement forbidden
-// and redoes the frames that changed (paper section 3).
+// The synthesis driver: a fingered score -> the active-finger timeline -> per frame the
+// wrist (by optimisation, or in NN mode from the wrist networks) and the finger solve -> the
+// thumb on the neck -> the bow -> a Performance. When a frame cannot be made feasible because a
+// finger cannot reach its stop, it asks the fingering search for another fingering with that
+// placement forbidden and redoes the frames that changed (paper section 3).
 #pragma once
 
 #include <array>
@@ -18,6 +18,7 @@
 #include "violinhand/motion/bowing.hpp"
 #include "violinhand/motion/timeline.hpp"
 #include "violinhand/motion/wrist.hpp"
+#include "violinhand/motion/wrist_networks.hpp"
 #include "violinhand/violin.hpp"
 
 namespace violinhand {
@@ -46,6 +47,8 @@ struct SynthesisOptions {
   int settle_frames = 30;
   /// At most this many times per piece the search is asked for another fingering.
   int max_refingerings = 16;
+  /// NN mode (Synthesize with networks): the drift to the rest pose and the polish.
+  NetworkWristOptions networks;
 
   /// Throws std::invalid_argument naming the first setting out of its range.
   void Validate() const;
@@ -66,6 +69,15 @@ Refingering SearchRefingering(const FingeringModel& model, std::vector<Fingering
 /// Called now and then with the frames done and the frames in all.
 using SynthesisProgress = std::function<void(int done, int total)>;
 
+/// Where a frame's wrist came from (Performance::wrist_source).
+enum class WristSource : int {
+  kOptimised = 0,    ///< Powell on G (the optimisation mode)
+  kNetworks = 1,     ///< the wrist networks (NN mode)
+  kPolished = 2,     ///< the networks', infeasible there, then Powell on G from it
+  kRestDrift = 3,    ///< NN mode with no constrained finger: drifting to the rest pose
+  kApproaching = 4,  ///< on the way to a wrist beyond the top speeds, solved again
+};
+
 /// The result: per frame (N frames at fps from time 0), per note, and diagnostics.
 struct Performance {
   double fps = 0.0;
@@ -82,10 +94,11 @@ struct Performance {
   std::vector<FingeredNote> notes;
   // Diagnostics, per frame.
   std::vector<std::array<double, kGTermCount>> g_terms;  ///< (N, K) terms of G
-  std::vector<int> evaluations;          ///< evaluations of G and the passive objectives
-  std::vector<int> iterations;           ///< Powell iterations of the wrist
-  std::vector<char> feasible;            ///< 1 when every constrained pad reached its stop
-  std::vector<double> thumb_residual_m;  ///< thumb pad's distance from its neck point
+  std::vector<int> evaluations;           ///< evaluations of G and the passive objectives
+  std::vector<int> iterations;            ///< Powell iterations of the wrist
+  std::vector<char> feasible;             ///< 1 when every constrained pad reached its stop
+  std::vector<double> thumb_residual_m;   ///< thumb pad's distance from its neck point
+  std::vector<WristSource> wrist_source;  ///< where each frame's wrist came from
   // Diagnostics, per piece.
   int refingerings = 0;       ///< times the search was asked for another fingering
   int refingered_notes = 0;   ///< notes whose placement differs from the first fingering
@@ -98,10 +111,16 @@ struct Performance {
   static std::array<std::string_view, kGTermCount> GTermNames() { return kGTermNames; }
 };
 
-/// Synthesises the performance of `notes` (time order, as for BuildTimeline).
+/// Synthesises the performance of `notes` (time order, as for BuildTimeline). Without
+/// `networks`, the optimisation mode: every frame's wrist by Powell on G. With them, NN mode
+/// (paper section 6): every frame's wrist from the networks (SolveFrameWithNetworks with
+/// options.networks and the top turn rate), which must have been trained with
+/// options.wrist's reference orientation; the rest (feedback to the search, the approach of
+/// wrists beyond the top speeds, thumb, bow) is the same.
 Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
                        std::vector<FingeredNote> notes, const SynthesisOptions& options,
-                       const Refingering& refingering = {}, const SynthesisProgress& progress = {});
+                       const Refingering& refingering = {}, const SynthesisProgress& progress = {},
+                       const WristNetworks* networks = nullptr);
 
 /// Where the thumb rests in one frame.
 struct ThumbPlacement {

@@ -257,7 +257,8 @@ class FrameSolver {
   /// IK of the active fingers from the previous angles, the passive fingers' spring step
   /// and collision optimisation, G's terms and the feasibility check. With
   /// `polish_infeasible`, an infeasible result is redone with the wrist from Powell over G
-  /// started at `wrist` (a local search only: no restarts), and wrist_summary is that search's.
+  /// started at `wrist`, and if that is infeasible too, by Solve (the optimisation mode's
+  /// frame); wrist_summary then adds up the searches.
   FrameSolution SolveWithWrist(const FrameTargets& targets, const HandPose& previous,
                                double dt_s, const WristState& wrist,
                                bool polish_infeasible = false);

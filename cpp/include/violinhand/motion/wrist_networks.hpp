@@ -293,11 +293,6 @@ struct NetworkWristOptions {
   /// stopped notes leave the hand nearly where it was, fast enough that a long rest brings
   /// it back to the playing pose.
   double rest_time_constant_s = 0.5;
-  /// The wrist follows the networks at most this fast: the position at the hand's
-  /// wrist_top_speed_mps (HandModel), the rotation vector at this rate: 6 rad/s, 0.1 rad (a
-  /// string crossing's turn, WristOptions::shift_rotation_scale_rad) per frame at 60 fps.
-  /// The networks jump when the constrained set changes; this makes the jump a quick move.
-  double max_turn_rate_rad_s = 6.0;
   /// When the networks' wrist leaves a constrained pad off its stop (or a finger inside
   /// the instrument), polish it by the optimiser's Powell search from there (G with the
   /// shift term from the previous frame, as in the optimisation mode).
@@ -313,16 +308,20 @@ struct NetworkFrameInfo {
   bool polished = false;   ///< the Powell polish ran
 };
 
-/// NN mode's solve of one frame: the wrist from the networks (rate-limited from
-/// previous.wrist, or drifting to the rest pose), then FrameSolver::SolveWithWrist (IK of the
-/// active fingers, passive fingers, G's terms, feasibility); an infeasible frame is
-/// polished by FrameSolver::Polish when options.polish_infeasible. `networks` must have been
-/// trained with solver's WristOptions' reference orientation.
+/// NN mode's solve of one frame: the wrist from the networks, or drifting to the rest pose
+/// when no finger is constrained; the wrist follows the networks from previous.wrist at most
+/// at the hand's wrist_top_speed_mps and `top_turn_rate_rad_s` (the angle between the two
+/// orientations; SynthesisOptions::wrist_top_turn_rate_rad_s), since the networks jump when
+/// the constrained set changes. Then FrameSolver::SolveWithWrist (IK of the active fingers,
+/// passive fingers, G's terms, feasibility), which polishes an infeasible frame when
+/// options.polish_infeasible. `networks` must have been trained with the solver's
+/// WristOptions' reference orientation.
 FrameSolution SolveFrameWithNetworks(FrameSolver& solver, const WristNetworks& networks,
                                      WristNetworkWorkspace& workspace,
                                      const NetworkWristOptions& options,
                                      const FrameTargets& targets, const HandPose& previous,
-                                     double dt_s, NetworkFrameInfo* info = nullptr);
+                                     double dt_s, double top_turn_rate_rad_s,
+                                     NetworkFrameInfo* info = nullptr);
 
 // ---------------------------------------------------------------------------------------
 // How good: the networks against the optimiser on the frames of a piece.
