@@ -1,10 +1,11 @@
 // NN mode against the optimisation mode, side by side in one run: the wrist of a frame from
-// the paper's network set, and from Powell's search on G, on the same frames; one NN-mode
-// frame whole (networks, IK, passive fingers); and one training epoch of the whole set on
-// 50,000 examples.
+// the paper's network set, and from Powell's search on G, on the same frames; an NN-mode
+// frame whole (networks, IK, passive fingers, G's terms) when the networks' wrist reaches
+// every stop, and when it must be polished; and training the whole set on 50,000 examples.
 //
 // The networks hold random weights: a forward pass costs the same for any weights, and the
-// shipped ones live in a file only the Python package reads.
+// shipped ones live in a file only the Python package reads (bench/nn_quality.py times NN
+// mode with them on whole pieces, and counts the frames it polishes).
 #include <benchmark/benchmark.h>
 
 #include <memory>
@@ -78,7 +79,23 @@ BENCHMARK_F(NetworkFixture, OptimisedWristSameFrames)(benchmark::State& state) {
       benchmark::Counter(evaluations, benchmark::Counter::kAvgIterations);
 }
 
+// A frame whose networks' wrist reaches every stop: the inference, then the rest of the
+// frame at that wrist (here the optimiser's, which reaches).
 BENCHMARK_F(NetworkFixture, NnModeFrame)(benchmark::State& state) {
+  WristParameters p;
+  int n = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(networks_->Predict(targets_[n], workspace_, &p));
+    const FrameSolution solution =
+        solver_->SolveWithWrist(targets_[n], previous_[n], kDt, previous_[n].wrist);
+    benchmark::DoNotOptimize(solution.g);
+    n = (n + 1) % kFrames;
+  }
+}
+
+// A frame whose networks' wrist leaves a stop out of reach (random weights do, always): the
+// polish by Powell from there.
+BENCHMARK_F(NetworkFixture, NnModeFramePolished)(benchmark::State& state) {
   const SynthesisOptions options;
   int n = 0;
   for (auto _ : state) {
@@ -99,14 +116,22 @@ BENCHMARK_F(NetworkFixture, OptimisationModeFrame)(benchmark::State& state) {
   }
 }
 
-// One epoch of the whole set (each of the 20 networks on its share) of 50,000 examples, the
-// paper's online backpropagation. The examples' wrists are a smooth function of the lowest
-// constrained target (an epoch costs the same for any targets); the configurations are real.
-void BM_WristSetEpoch50k(benchmark::State& state) {
+// Training the whole set on 50,000 examples as `violinhand train` does (python/violinhand/
+// training.py: the paper's online backpropagation at learning rate 0.04, at most 2000 epochs,
+// 10 % of each network's share held out, early stopping after 100 epochs without a better
+// validation cost), on Arg threads. The configurations are sampled as for the real examples;
+// their wrists are a smooth function of the lowest constrained target, since making 50,000
+// examples with the optimiser takes the better part of an hour (an epoch costs the same for
+// any targets; how many epochs early stopping lets run is reported as `epochs`).
+constexpr int kTrainingExamples = 50000;
+constexpr int kRecipeMaxEpochs = 2000;
+constexpr int kRecipePatience = 100;
+
+void BM_TrainWristSet50k(benchmark::State& state) {
   ViolinModel violin;
   const WristExampleOptions sampling;
-  std::vector<WristExample> examples(50000);
-  for (int i = 0; i < static_cast<int>(examples.size()); ++i) {
+  std::vector<WristExample> examples(kTrainingExamples);
+  for (int i = 0; i < kTrainingExamples; ++i) {
     WristExample& e = examples[i];
     e.targets = SampleWristConfiguration(violin, sampling, i);
     const int lowest = WristNetworkFingers(WristNetworkMember(e.targets.pad_constrained))[0];
@@ -114,16 +139,19 @@ void BM_WristSetEpoch50k(benchmark::State& state) {
     e.wrist << t.x, 0.03 + t.y, t.z - 0.1, 10 * t.y, t.x, 0.0;
   }
   WristTrainOptions options;
-  options.train.max_epochs = 1;
-  options.validation_share = 0.0;
+  options.train.max_epochs = kRecipeMaxEpochs;
+  options.train.validation_patience = kRecipePatience;
   options.threads = static_cast<int>(state.range(0));
-  WristNetworks networks = WristNetworks::PaperSet(1);
+  double epochs = 0.0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(TrainWristNetworks(networks, examples, options));
+    WristNetworks networks = WristNetworks::PaperSet(1);
+    const WristTrainSummary summary = TrainWristNetworks(networks, examples, options);
+    for (const TrainSummary& s : summary.summaries) epochs += s.epochs;
   }
-  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(examples.size()));
+  state.counters["epochs"] =
+      benchmark::Counter(epochs / (2 * kWristNetworkMembers), benchmark::Counter::kAvgIterations);
 }
-BENCHMARK(BM_WristSetEpoch50k)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_TrainWristSet50k)->Arg(2)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
 }  // namespace
 }  // namespace violinhand

@@ -248,7 +248,8 @@ def test_nn_mode_is_the_default_and_takes_its_wrists_from_the_networks() -> None
         score, fps=30, networks=violinhand.training.DEFAULT_WEIGHTS, progress=False
     )
     np.testing.assert_array_equal(named.wrist_position, default.wrist_position)
-    other_kind = next(k for k in violinhand.training.NETWORK_KINDS if k != "paper_set")
+    default_kind = violinhand.training.DEFAULT_KIND
+    other_kind = next(k for k in violinhand.training.NETWORK_KINDS if k != default_kind)
     other = violinhand.animate(
         score, fps=30, networks=violinhand.load_wrist_networks(kind=other_kind), progress=False
     )

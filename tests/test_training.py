@@ -141,7 +141,7 @@ def test_the_cli_trains_and_reports(tmp_path, capsys) -> None:
     printed = capsys.readouterr().out
     assert "examples" in printed and str(output) in printed
     assert (tmp_path / "weights-loss.png").exists()
-    assert training.load_wrist_networks(output).parameter_count == 732
+    assert training.load_wrist_networks(output, "paper_set").parameter_count == 732
     assert cli.main(["train", "--samples", "0", "-o", str(output), "--quiet"]) == cli.EXIT_BAD_INPUT
 
 
@@ -149,8 +149,9 @@ def test_the_shipped_weights_load_and_match_a_numpy_forward_pass() -> None:
     assert training.DEFAULT_WEIGHTS.is_file()
     with np.load(training.DEFAULT_WEIGHTS, allow_pickle=False) as file:
         data = {key: file[key] for key in file.files}
-    networks = violinhand.load_wrist_networks()
-    assert networks.kind == "paper_set" and networks.parameter_count == 732
+    assert violinhand.load_wrist_networks().kind == training.DEFAULT_KIND
+    networks = violinhand.load_wrist_networks(kind="paper_set")
+    assert networks.parameter_count == 732
     rng = np.random.default_rng(0)
     count = 200
     constrained = rng.random((count, 4)) < 0.5

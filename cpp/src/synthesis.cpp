@@ -11,6 +11,9 @@ namespace {
 // An approach is planned at this share of the top speeds, so that the frames solved again
 // on the way, which keep near the plan but not on it, stay within them.
 constexpr double kApproachSpeedShare = 0.9;
+// Shares of the way at the top speeds that NN mode tries, farthest first, toward a wrist it
+// cannot reach in one frame.
+constexpr double kTowardShares[] = {1.0, 0.75, 0.5, 0.25, 0.0};
 // Rounds of approaching a frame whose wrist lies beyond the top speeds.
 constexpr int kApproachRounds = 3;
 // Rounds of aiming the thumb at the neck point nearest to where its pad got.
@@ -313,7 +316,8 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
       worst_after = std::max(worst_after, overspeed(before.wrist, redone.back().pose.wrist));
       before = redone.back().pose;
     }
-    if (worst_after >= worst_before) return false;
+    // NN mode tries longer approaches too (below), so each must get within the top speeds.
+    if (worst_after >= worst_before || (networks && worst_after > 1.0)) return false;
     for (int j = base + 1; j < n; ++j) {
       record(j, frame_targets[j], redone[j - base - 1], WristSource::kApproaching);
     }
@@ -375,7 +379,38 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
     frame_targets[n] = targets;
     // An approach may still leave a smaller jump: approach again, or over more frames.
     for (int round = 0; n > 0 && round < kApproachRounds; ++round) {
-      if (!approach(n, 1, solution, source) && !approach(n, 2, solution, source)) break;
+      if (!approach(n, 1, solution, source) && !approach(n, 2, solution, source) &&
+          !(networks && (approach(n, 4, solution, source) || approach(n, 8, solution, source)))) {
+        break;
+      }
+    }
+    // NN mode: where the polish of the networks' wrist still lies beyond the top speeds
+    // (the networks led the hand to a pose from which the stop lies far, and no approach
+    // from the frames before gets there), the hand goes toward it no faster than it can: as
+    // far as the sounding fingers keep their stops, or all the way when none does.
+    const double jump = n > 0 ? overspeed(p.poses[n - 1].wrist, solution.pose.wrist) : 0.0;
+    if (networks && jump > 1.0) {
+      const WristState from = p.poses[n - 1].wrist, to = solution.pose.wrist;
+      const auto toward = [&](double share) {
+        const double u = share * kApproachSpeedShare / jump;
+        WristState wrist;
+        wrist.position = from.position + u * (to.position - from.position);
+        wrist.orientation = glm::slerp(from.orientation, to.orientation, u);
+        return solver.SolveWithWrist(targets, previous, dt, wrist);
+      };
+      bool sounding_on_stops = false;
+      for (const double share : kTowardShares) {
+        solution = toward(share);
+        sounding_on_stops = true;
+        for (int f = 0; f < kFingerCount; ++f) {
+          sounding_on_stops &= targets.state[f] != FingerState::kSound ||
+                               glm::length(solution.pad_point[f] - targets.target[f]) <=
+                                   options.wrist.feasible_residual_m;
+        }
+        if (sounding_on_stops) break;
+      }
+      if (!sounding_on_stops) solution = toward(kTowardShares[0]);
+      source = WristSource::kApproaching;
     }
     record(n, targets, solution, source);
     previous = p.poses[n];

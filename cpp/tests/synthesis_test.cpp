@@ -9,8 +9,8 @@
 #include <cmath>
 #include <vector>
 
-#include "constant_networks.hpp"
 #include "wrist_geometry.hpp"
+#include "wrist_test_support.hpp"
 
 namespace violinhand {
 namespace {

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <set>
 
-#include "constant_networks.hpp"
+#include "wrist_test_support.hpp"
 #include "violinhand/motion/synthesis.hpp"
 
 namespace violinhand {
@@ -15,25 +15,6 @@ namespace {
 constexpr double kDt60 = 1.0 / 60.0;
 // The synthesis' fastest wrist turn.
 const double kTurnRate = SynthesisOptions().wrist_top_turn_rate_rad_s;
-
-struct Fixture {
-  HandModel hand = HandModel::Adult();
-  ViolinModel violin;
-  WristOptions options;
-};
-
-FrameTargets Stopped(const ViolinModel& violin, double hand_x,
-                     std::initializer_list<std::array<int, 3>> fingers) {  // finger, string, n
-  FrameTargets t;
-  t.hand_position_x_m = hand_x;
-  for (const auto& [f, s, n] : fingers) {
-    t.state[f] = FingerState::kSound;
-    t.pad_constrained[f] = true;
-    t.string[f] = s;
-    t.target[f] = StopPointOf(violin, s, n).pad_target;
-  }
-  return t;
-}
 
 // The forward pass written out from the saved format's formula (mlp.hpp), with its own loops:
 // u = s x + o, h_{l+1} = f_l(W_l h_l + b_l), y = (h_L - o') / s'.

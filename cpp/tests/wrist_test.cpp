@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "wrist_geometry.hpp"
+#include "wrist_test_support.hpp"
 
 namespace violinhand {
 namespace {
@@ -17,25 +18,6 @@ namespace {
 constexpr double kDt60 = 1.0 / 60.0;
 // Semitones of fingers 1-4 in first position: whole, whole, half step above the index's 2.
 constexpr int kFirstPosition[kFingerCount] = {2, 4, 5, 7};
-
-struct Fixture {
-  HandModel hand = HandModel::Adult();
-  ViolinModel violin;
-  WristOptions options;
-};
-
-FrameTargets Stopped(const ViolinModel& violin, double hand_x,
-                     std::initializer_list<std::array<int, 3>> fingers) {  // finger, string, n
-  FrameTargets t;
-  t.hand_position_x_m = hand_x;
-  for (const auto& [f, s, n] : fingers) {
-    t.state[f] = FingerState::kSound;
-    t.pad_constrained[f] = true;
-    t.string[f] = s;
-    t.target[f] = StopPointOf(violin, s, n).pad_target;
-  }
-  return t;
-}
 
 glm::dvec3 TipCentre(const HandModel& hand, const HandData& data, int f) {
   return data.pad_point[f] - hand.digits[f].pad_radius_m * data.pad_normal[f];

@@ -42,9 +42,10 @@ __all__ = [
 ]
 
 NETWORK_KINDS = ("paper_set", "single")
-# The kind animate() uses by default: the one with the smaller error on the held-out frames
-# of bench/nn_quality.py (README, "How good").
-DEFAULT_KIND = "paper_set"
+# The kind animate() uses by default: the single network, which beats the paper's set on the
+# held-out frames of bench/nn_quality.py (README, "How good"): IK reaches every stop at its
+# wrist in 85 % of the frames against 64 %, with a smaller position error.
+DEFAULT_KIND = "single"
 # Hidden layers of the single network: two of 64 tanh units (beyond the paper, sections 6.3
 # and 11), some forty times the paper set's weights and still a few microseconds a frame.
 SINGLE_HIDDEN = (64, 64)

@@ -1,0 +1,236 @@
+"""How good the wrist networks are, side by side with the optimiser, on held-out frames.
+
+The networks learn from fingertip configurations sampled by `violinhand train`; none of the
+pieces below was among them. Each piece is animated in the optimisation mode, and every
+frame with a finger on the string is compared (violinhand._core.compare_network_wrists) for
+each kind of network in the weights (the paper's set and the single network):
+
+- wrist position error (mm) and orientation error (degrees, the angle between the two
+  orientations) of the networks' wrist against the optimisation mode's wrist in that frame,
+  and against the training-mode optimiser on that frame's targets alone (what the networks
+  learn: the optimisation mode's wrist also depends on where the frames before left it);
+- the share of frames in which IK from the frame before reaches every stop (within 0.5 mm)
+  at the networks' wrist, before any polish;
+- G of the optimisation mode at the networks' wrist and at the optimised one;
+- each kind's NN-mode performance of the same piece: frames the optimiser had to polish,
+  infeasible frames, and how much faster than the music it is computed (CPU time of
+  animate(), fingering included, beside the optimisation mode's).
+
+    python bench/nn_quality.py [--weights FILE] [--fps 60]
+
+prints a Markdown table (the README quotes it) and writes the figures to
+bench/nn_quality.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from music21 import corpus
+
+import violinhand
+from violinhand import _core, training
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+# Held-out pieces: the paper's two (Table 1's scales) and string-quartet violin parts from
+# music21's corpus, each (label, source, part index, bars).
+PIECES = (
+    ("paper piece 1", EXAMPLES / "g_major_broken_octaves.musicxml", None, None),
+    ("paper piece 2", EXAMPLES / "g_major_broken_thirds.musicxml", None, None),
+    ("Mozart K. 155/i, violin I", "mozart/k155/movement1", 0, (1, 16)),
+    ("Mozart K. 458/i, violin I", "mozart/k458/movement1", 0, (1, 24)),
+    ("Mozart K. 80/i, violin II", "mozart/k80/movement1", 1, (1, 16)),
+)
+
+
+def load(source: Any, part: int | None, bars: tuple[int, int] | None) -> violinhand.Score:
+    if bars is None:
+        return violinhand.load_score(source)
+    excerpt = corpus.parse(source).measures(*bars)
+    return violinhand.load_score(excerpt, part=part)
+
+
+def rotation_quaternions(rotation_vectors: np.ndarray) -> np.ndarray:
+    """(N, 4) unit quaternions w, x, y, z of (N, 3) rotation vectors."""
+    angle = np.linalg.norm(rotation_vectors, axis=1)
+    half = 0.5 * angle
+    axis_scale = np.where(angle > 0.0, np.sin(half) / np.where(angle > 0.0, angle, 1.0), 0.5)
+    return np.concatenate([np.cos(half)[:, None], rotation_vectors * axis_scale[:, None]], axis=1)
+
+
+def errors(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Position error (mm) and orientation error (degrees) between wrist parameters (N, 6).
+    Both rotation vectors turn the same reference orientation R0, so the angle between
+    R0 exp(u) and R0 exp(v) is that between exp(u) and exp(v)."""
+    position = 1000.0 * np.linalg.norm(a[:, :3] - b[:, :3], axis=1)
+    cosine = np.abs(np.sum(rotation_quaternions(a[:, 3:]) * rotation_quaternions(b[:, 3:]), 1))
+    return position, np.degrees(2.0 * np.arccos(np.minimum(cosine, 1.0)))
+
+
+def timed(
+    score: violinhand.Score, fps: float, mode: str, networks: _core.WristNetworks | None
+) -> tuple[violinhand.Performance, float]:
+    """The performance and the CPU seconds it took (fingering included): these machines are
+    shared, and the synthesis runs on one thread."""
+    start = time.process_time()
+    performance = violinhand.animate(score, fps=fps, mode=mode, networks=networks, progress=False)
+    return performance, time.process_time() - start
+
+
+def compare(
+    networks: _core.WristNetworks, performance: violinhand.Performance
+) -> dict[str, np.ndarray]:
+    n = performance.notes
+    notes = {
+        name: getattr(n, name)
+        for name in ("onset_s", "duration_s", "pitch", "string", "finger", "position")
+    }
+    notes["hand_frame"] = n.hand_frame
+    return _core.compare_network_wrists(
+        networks,
+        notes,
+        performance.wrist_position,
+        performance.wrist_orientation,
+        performance.finger_angles,
+        performance.thumb_angles,
+        performance.fps,
+        violinhand.Hand.adult(),
+        violinhand.Violin(),
+        violinhand.WristExampleOptions(),
+    )
+
+
+def summarise(rows: list[dict[str, np.ndarray]], runs: list[dict[str, float]]) -> dict[str, Any]:
+    c = {key: np.concatenate([r[key] for r in rows]) for key in rows[0]}
+    position, orientation = errors(c["predicted"], c["optimised"])
+    position_t, orientation_t = errors(
+        c["predicted"][c["training_feasible"]], c["training"][c["training_feasible"]]
+    )
+    music = sum(r["music_s"] for r in runs)
+    return {
+        "frames": int(len(position)),
+        "position_mm": [float(position.mean()), float(np.percentile(position, 95))],
+        "orientation_deg": [float(orientation.mean()), float(np.percentile(orientation, 95))],
+        "position_vs_training_mm": [float(position_t.mean()), float(np.percentile(position_t, 95))],
+        "orientation_vs_training_deg": [
+            float(orientation_t.mean()),
+            float(np.percentile(orientation_t, 95)),
+        ],
+        "reaches_share": float(c["reaches"].mean()),
+        "feasible_share": float(c["feasible"].mean()),
+        "g_optimised_median": float(np.median(c["g_optimised"])),
+        "g_networks_median": float(np.median(c["g_predicted"])),
+        "g_optimised_mean": float(np.mean(c["g_optimised"])),
+        "g_networks_mean": float(np.mean(c["g_predicted"])),
+        "polished_share": sum(r["polished"] for r in runs) / sum(r["frames"] for r in runs),
+        "infeasible_frames": int(sum(r["infeasible"] for r in runs)),
+        "times_real_time": music / sum(r["compute_s"] for r in runs),
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--weights", type=Path, default=training.DEFAULT_WEIGHTS)
+    parser.add_argument("--fps", type=float, default=60.0)
+    parser.add_argument("--output", type=Path, default=Path(__file__).with_name("nn_quality.json"))
+    args = parser.parse_args()
+
+    kinds = {
+        kind: training.load_wrist_networks(args.weights, kind) for kind in training.NETWORK_KINDS
+    }
+    rows: dict[str, list] = {kind: [] for kind in kinds}
+    runs: dict[str, list] = {kind: [] for kind in (*kinds, "optimize")}
+    polished = violinhand.WRIST_SOURCES.index("polished")
+    scores = [load(source, part, bars) for _, source, part, bars in PIECES]
+    for (label, *_), score in zip(PIECES, scores, strict=True):
+        optimised, cpu_s = timed(score, args.fps, "optimize", None)
+        music_s = optimised.duration_s
+        runs["optimize"].append(
+            {
+                "music_s": music_s,
+                "compute_s": cpu_s,
+                "frames": len(optimised),
+                "polished": 0,
+                "infeasible": optimised.infeasible_frames,
+            }
+        )
+        for kind, networks in kinds.items():
+            rows[kind].append(compare(networks, optimised))
+            nn, cpu_s = timed(score, args.fps, "nn", networks)
+            runs[kind].append(
+                {
+                    "music_s": music_s,
+                    "compute_s": cpu_s,
+                    "frames": len(nn),
+                    "polished": int(np.count_nonzero(nn.wrist_source == polished)),
+                    "infeasible": nn.infeasible_frames,
+                }
+            )
+        print(f"{label}: {len(score)} notes, {music_s:.1f} s of music", flush=True)
+
+    report: dict[str, Any] = {"fps": args.fps, "pieces": [p[0] for p in PIECES], "kinds": {}}
+    for kind, networks in kinds.items():
+        report["kinds"][kind] = {
+            "weights": networks.parameter_count,
+            **summarise(rows[kind], runs[kind]),
+        }
+    opt = runs["optimize"]
+    report["optimize_times_real_time"] = sum(r["music_s"] for r in opt) / sum(
+        r["compute_s"] for r in opt
+    )
+    report["optimize_infeasible_frames"] = int(sum(r["infeasible"] for r in opt))
+    args.output.write_text(json.dumps(report, indent=2) + "\n")
+
+    print()
+    print("| | " + " | ".join(kinds) + " |")
+    print("|---|" + "---|" * len(kinds))
+    lines = [
+        ("weights", lambda k: f"{k['weights']:,}"),
+        (
+            "position error vs optimisation mode, mean / p95",
+            lambda k: "{:.1f} / {:.1f} mm".format(*k["position_mm"]),
+        ),
+        (
+            "orientation error vs optimisation mode, mean / p95",
+            lambda k: "{:.1f} / {:.1f} deg".format(*k["orientation_deg"]),
+        ),
+        (
+            "position error vs training-mode optimiser, mean / p95",
+            lambda k: "{:.1f} / {:.1f} mm".format(*k["position_vs_training_mm"]),
+        ),
+        (
+            "orientation error vs training-mode optimiser, mean / p95",
+            lambda k: "{:.1f} / {:.1f} deg".format(*k["orientation_vs_training_deg"]),
+        ),
+        (
+            "IK reaches every stop at the networks' wrist",
+            lambda k: f"{100 * k['reaches_share']:.1f} %",
+        ),
+        (
+            "G median: networks' wrist / optimised",
+            lambda k: f"{k['g_networks_median']:.3g} / {k['g_optimised_median']:.3g}",
+        ),
+        (
+            "NN mode: frames polished by the optimiser",
+            lambda k: f"{100 * k['polished_share']:.1f} %",
+        ),
+        ("NN mode: infeasible frames", lambda k: f"{k['infeasible_frames']}"),
+        ("NN mode: times faster than the music (CPU)", lambda k: f"{k['times_real_time']:.1f}"),
+    ]
+    for name, cell in lines:
+        print(f"| {name} | " + " | ".join(cell(report["kinds"][k]) for k in kinds) + " |")
+    first = report["kinds"][next(iter(kinds))]
+    print(
+        f"\n{len(PIECES)} pieces, {first['frames']} frames with a finger on the string; the "
+        f"optimisation mode {report['optimize_times_real_time']:.1f} times faster than the "
+        f"music (CPU), {report['optimize_infeasible_frames']} infeasible frames"
+    )
+
+
+if __name__ == "__main__":
+    main()
