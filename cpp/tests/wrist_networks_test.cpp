@@ -6,8 +6,8 @@
 #include <cmath>
 #include <set>
 
-#include "wrist_test_support.hpp"
 #include "violinhand/motion/synthesis.hpp"
+#include "wrist_test_support.hpp"
 
 namespace violinhand {
 namespace {
