@@ -138,19 +138,9 @@ def finger_bone_samples(
     return np.stack(fingers, axis=1)
 
 
-# Known to fail: in NN mode, one frame of the quartet part (a chord of three fingers that
-# the driver re-solves on the wrist's way to a jump the networks made) presses the middle and
-# ring fingers' bones to 5.5 mm apart. Strict: the mark must go when it passes.
-NN_BONE_CONTACT = pytest.mark.xfail(
-    strict=True, reason="NN mode: one approach frame of K. 155 presses two bones together"
-)
-
-
 def test_neighbouring_fingers_never_press_bone_into_bone(
-    performance: violinhand.Performance, request: pytest.FixtureRequest
+    performance: violinhand.Performance,
 ) -> None:
-    if request.node.callspec.params == {"piece": "mozart k155", "performance": "nn"}:
-        request.applymarker(NN_BONE_CONTACT)
     # Dense samples along the bones: the closest sampled pair overestimates the bones' true
     # distance by well under 0.1 mm at these spacings (1 mm or less along a bone).
     points = finger_bone_samples(performance)
