@@ -56,9 +56,9 @@ void RequireRange(const JointRange& range, const std::string& where) {
 }  // namespace
 
 HandModel HandModel::Adult(double size_factor) {
-  if (!(size_factor > 0.0) || !std::isfinite(size_factor)) {
-    throw std::invalid_argument("size_factor must be a positive finite number, got " +
-                                std::to_string(size_factor));
+  if (!(size_factor > 0.0 && size_factor <= kMaxSizeFactor)) {
+    throw std::invalid_argument("size_factor must lie in (0, " + std::to_string(kMaxSizeFactor) +
+                                "], got " + std::to_string(size_factor));
   }
   HandModel hand;
   for (int i = 0; i < kDigitCount; ++i) {
@@ -95,36 +95,51 @@ HandModel HandModel::Adult(double size_factor) {
   return hand;
 }
 
+void DigitModel::Validate() const {
+  const std::string where = "HandModel." + name;
+  for (int k = 0; k < 3; ++k) {
+    if (!(segment_length_m[k] > 0.0 && segment_length_m[k] <= kMaxSegmentLength_m)) {
+      throw std::invalid_argument(where + ".segment_length_m[" + std::to_string(k) +
+                                  "] must be a positive length in metres up to " +
+                                  std::to_string(kMaxSegmentLength_m) + ", got " +
+                                  std::to_string(segment_length_m[k]));
+    }
+  }
+  RequireRange(flexion1, where + ".flexion1");
+  RequireRange(abduction1, where + ".abduction1");
+  RequireRange(flexion2, where + ".flexion2");
+  if (!(flexion3_ratio >= 0.0 && flexion3_ratio <= 1.5)) {
+    throw std::invalid_argument(where + ".flexion3_ratio must lie in [0, 1.5], got " +
+                                std::to_string(flexion3_ratio));
+  }
+  if (!(pad_radius_m > 0.0) || !std::isfinite(pad_radius_m)) {
+    throw std::invalid_argument(where + ".pad_radius_m must be positive, got " +
+                                std::to_string(pad_radius_m));
+  }
+  if (!(std::abs(pad_angle_rad) <= 0.5 * M_PI)) {
+    throw std::invalid_argument(where + ".pad_angle_rad must lie in [-pi/2, pi/2], got " +
+                                std::to_string(pad_angle_rad));
+  }
+  for (int c = 0; c < 3; ++c) {
+    if (!std::isfinite(base_position[c])) {
+      throw std::invalid_argument(where + ".base_position must be finite");
+    }
+  }
+  if (!(std::abs(glm::length(base_orientation) - 1.0) <= 1e-9)) {
+    throw std::invalid_argument(where + ".base_orientation must be a unit quaternion");
+  }
+}
+
 void HandModel::Validate() const {
-  for (const DigitModel& d : digits) {
-    const std::string where = "HandModel." + d.name;
-    for (int k = 0; k < 3; ++k) {
-      if (!(d.segment_length_m[k] > 0.0) || !std::isfinite(d.segment_length_m[k])) {
-        throw std::invalid_argument(where + ".segment_length_m[" + std::to_string(k) +
-                                    "] must be a positive length in metres, got " +
-                                    std::to_string(d.segment_length_m[k]));
-      }
-    }
-    RequireRange(d.flexion1, where + ".flexion1");
-    RequireRange(d.abduction1, where + ".abduction1");
-    RequireRange(d.flexion2, where + ".flexion2");
-    if (!(d.flexion3_ratio >= 0.0 && d.flexion3_ratio <= 1.5)) {
-      throw std::invalid_argument(where + ".flexion3_ratio must lie in [0, 1.5], got " +
-                                  std::to_string(d.flexion3_ratio));
-    }
-    if (!(d.pad_radius_m > 0.0) || !std::isfinite(d.pad_radius_m)) {
-      throw std::invalid_argument(where + ".pad_radius_m must be positive, got " +
-                                  std::to_string(d.pad_radius_m));
-    }
-    if (std::abs(glm::length(d.base_orientation) - 1.0) > 1e-9) {
-      throw std::invalid_argument(where + ".base_orientation must be a unit quaternion");
-    }
-  }
+  for (const DigitModel& d : digits) d.Validate();
   for (double spread : max_spread_rad) {
-    if (!(spread > 0.0)) throw std::invalid_argument("HandModel.max_spread_rad must be positive");
+    if (!(spread > 0.0) || !std::isfinite(spread)) {
+      throw std::invalid_argument("HandModel.max_spread_rad must be positive and finite");
+    }
   }
-  if (!(fingertip_top_speed_mps > 0.0) || !(wrist_top_speed_mps > 0.0)) {
-    throw std::invalid_argument("HandModel top speeds must be positive");
+  if (!(fingertip_top_speed_mps > 0.0) || !std::isfinite(fingertip_top_speed_mps) ||
+      !(wrist_top_speed_mps > 0.0) || !std::isfinite(wrist_top_speed_mps)) {
+    throw std::invalid_argument("HandModel top speeds must be positive and finite");
   }
 }
 

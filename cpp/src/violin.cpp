@@ -71,6 +71,15 @@ void ViolinModel::Validate() const {
   if (!(fingerboard_end_margin_m >= 0.0) || fingerboard_end_margin_m >= fingerboard_length_m) {
     throw std::invalid_argument("ViolinModel.fingerboard_end_margin_m must lie in [0, length)");
   }
+  for (int c = 0; c < 3; ++c) {
+    if (!std::isfinite(pose.nut_position_m[c])) {
+      throw std::invalid_argument("ViolinModel.pose.nut_position_m must be finite");
+    }
+  }
+  if (!std::isfinite(pose.yaw_rad) || !std::isfinite(pose.elevation_rad) ||
+      !std::isfinite(pose.roll_rad)) {
+    throw std::invalid_argument("ViolinModel.pose angles (yaw, elevation, roll) must be finite");
+  }
 }
 
 double StopDistance(const ViolinModel& violin, double semitones) {
@@ -78,6 +87,11 @@ double StopDistance(const ViolinModel& violin, double semitones) {
 }
 
 double SemitonesAt(const ViolinModel& violin, double x_m) {
+  if (!(x_m < violin.string_length_m)) {  // NaN too
+    throw std::invalid_argument("x_m must lie before the bridge (< " +
+                                std::to_string(violin.string_length_m) + " m), got " +
+                                std::to_string(x_m));
+  }
   return -12.0 * std::log2(1.0 - x_m / violin.string_length_m);
 }
 

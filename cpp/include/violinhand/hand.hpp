@@ -54,7 +54,18 @@ struct DigitModel {
   /// Where on that sphere the pad touches: the angle from straight palmar (-Z) toward the
   /// tip (+X) in the distal frame. The pad point is c + r (sin a, 0, -cos a).
   double pad_angle_rad = 0.7;
+
+  /// Throws std::invalid_argument naming the first field that is not physical.
+  void Validate() const;
 };
+
+/// Longest bone segment a hand model accepts, metres: four times the longest adult segment
+/// (the thumb's metacarpal, 46 mm); beyond it the model is no hand, and squared lengths in
+/// the solvers lose their meaning long before they overflow.
+constexpr double kMaxSegmentLength_m = 0.2;
+/// Largest size factor of HandModel::Adult: three adult hands, every segment below
+/// kMaxSegmentLength_m.
+constexpr double kMaxSizeFactor = 3.0;
 
 /// The left hand. Defaults: adult bone lengths of Buryanov and Kotiuk (2010), joint ranges of
 /// DESIGN.md; `Adult(size)` scales every length by `size`.
@@ -66,7 +77,8 @@ struct HandModel {
   double fingertip_top_speed_mps = 1.0;  ///< pre-fly flight speed limit of a fingertip
   double wrist_top_speed_mps = 0.8;      ///< shifting speed limit of the wrist
 
-  /// The default adult hand, every length multiplied by `size_factor` (1 = adult).
+  /// The default adult hand, every length multiplied by `size_factor` (1 = adult);
+  /// std::invalid_argument outside (0, kMaxSizeFactor].
   static HandModel Adult(double size_factor = 1.0);
 
   /// Throws std::invalid_argument naming the first field that is not physical.

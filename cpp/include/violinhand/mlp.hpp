@@ -74,6 +74,11 @@ struct Examples {
   std::vector<double> targets;  ///< (count, output size)
 };
 
+/// Most parameters a network may have: 2^26 (512 MiB of weights, and as much again for the
+/// gradient and Adam's moments), thousands of times the largest network the project trains;
+/// it keeps the parameter count and every offset within an int.
+constexpr std::int64_t kMaxParameterCount = std::int64_t{1} << 26;
+
 /// A network: topology, parameters and the two scalings. Evaluation scratch lives in
 /// MlpWorkspace, so one network can be evaluated from several threads at once.
 class Mlp {
@@ -81,7 +86,8 @@ class Mlp {
   /// `layer_sizes`: n_0 (inputs) .. n_L (outputs), at least two entries, each >= 1.
   /// `activations`: f_0 .. f_{L-1}, one per layer of weights (L entries). Weights start random
   /// from `seed` (InitializeWeights), biases at zero, both scalings at the identity.
-  /// Throws std::invalid_argument on a bad topology.
+  /// Throws std::invalid_argument on a bad topology or one with more than kMaxParameterCount
+  /// parameters.
   Mlp(std::vector<int> layer_sizes, std::vector<Activation> activations, std::uint64_t seed = 0);
 
   /// Draws every weight uniformly from [-a, a] and sets the biases to zero. Layers into ReLU

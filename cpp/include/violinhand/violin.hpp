@@ -77,7 +77,8 @@ struct StringPlacement {
 /// x of the stop `semitones` above the open string: L (1 - 2^(-n/12)).
 double StopDistance(const ViolinModel& violin, double semitones);
 
-/// Inverse of StopDistance: semitones (fractional) of the stop at `x_m`.
+/// Inverse of StopDistance: semitones (fractional) of the stop at `x_m`; std::invalid_argument
+/// unless x_m < string_length_m (the bridge is infinitely many semitones up).
 double SemitonesAt(const ViolinModel& violin, double x_m);
 
 /// Highest semitone count that still lies on the fingerboard (with its end margin).
