@@ -1,8 +1,61 @@
+#include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "bindings.hpp"
 
 namespace violinhand::bindings {
+
+namespace {
+
+// The argument as a numpy array of real numbers (dtype kind i, u or f).
+py::array RealArray(const py::object& value, const char* name) {
+  const py::array array = py::array::ensure(value);
+  if (!array) {
+    throw std::invalid_argument(std::string(name) +
+                                " must be an array of numbers, got a ragged or non-numeric " +
+                                std::string(py::str(py::type::of(value).attr("__name__"))));
+  }
+  const char kind = array.dtype().kind();
+  if (kind != 'i' && kind != 'u' && kind != 'f') {
+    throw std::invalid_argument(std::string(name) + " must hold numbers, got dtype " +
+                                std::string(py::str(array.dtype())));
+  }
+  return array;
+}
+
+}  // namespace
+
+DoubleArray Doubles(const DoubleArg& arg, const char* name) {
+  return DoubleArray::ensure(RealArray(arg.value, name));
+}
+
+IntArray Ints(const IntArg& arg, const char* name) {
+  const DoubleArray values = DoubleArray::ensure(RealArray(arg.value, name));
+  const std::vector<py::ssize_t> shape(values.shape(), values.shape() + values.ndim());
+  IntArray out(shape);
+  const double* in = values.data();
+  int* o = out.mutable_data();
+  for (py::ssize_t i = 0; i < values.size(); ++i) {
+    if (!std::isfinite(in[i]) || in[i] != std::floor(in[i])) {
+      throw std::invalid_argument(std::string(name) + " must hold whole numbers, got " +
+                                  std::to_string(in[i]) + " at flat index " + std::to_string(i));
+    }
+    if (in[i] < std::numeric_limits<int>::min() || in[i] > std::numeric_limits<int>::max()) {
+      throw std::invalid_argument(std::string(name) + " must hold numbers that fit an int, got " +
+                                  std::to_string(in[i]) + " at flat index " + std::to_string(i));
+    }
+    o[i] = static_cast<int>(in[i]);
+  }
+  return out;
+}
+
+double RequireFinite(double value, const char* name) {
+  if (!std::isfinite(value)) {
+    throw std::invalid_argument(std::string(name) + " must be finite, got " + std::to_string(value));
+  }
+  return value;
+}
 
 std::string ShapeText(const py::array& array) {
   std::ostringstream text;
@@ -105,10 +158,14 @@ glm::dvec3 ToVec3(const DoubleArray& array, const char* name) {
   return glm::dvec3(d[0], d[1], d[2]);
 }
 
+glm::dvec3 ToVec3(const DoubleArg& arg, const char* name) { return ToVec3(Doubles(arg, name), name); }
+
 glm::dquat ToQuat(const DoubleArray& array, const char* name) {
   RequireShape(array, name, {4}, "(4,)");
   RequireFinite(array, name);
   return UnitQuaternion(array.data(), name, 0);
 }
+
+glm::dquat ToQuat(const DoubleArg& arg, const char* name) { return ToQuat(Doubles(arg, name), name); }
 
 }  // namespace violinhand::bindings

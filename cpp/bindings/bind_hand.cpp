@@ -21,7 +21,7 @@ DoubleArray ToArray3(const std::array<double, 3>& values) {
   return out;
 }
 
-std::array<double, 3> ToTriple(const DoubleArray& array, const char* name) {
+std::array<double, 3> ToTriple(const DoubleArg& array, const char* name) {
   const glm::dvec3 v = ToVec3(array, name);
   return {v.x, v.y, v.z};
 }
@@ -48,8 +48,17 @@ std::vector<py::ssize_t> WithBatch(py::ssize_t n, std::vector<py::ssize_t> item)
   return item;
 }
 
-HandKinematics ForwardKinematicsOf(const HandModel& hand, const DoubleArray& wrist_position,
-                                   const DoubleArray& wrist_orientation, const DoubleArray& angles) {
+// The digit, once it has passed its checks (Python can set any field between calls).
+const DigitModel& Valid(const DigitModel& digit) {
+  digit.Validate();
+  return digit;
+}
+
+HandKinematics ForwardKinematicsOf(const HandModel& hand, const DoubleArg& wrist_position_arg,
+                                   const DoubleArg& wrist_orientation_arg, const DoubleArg& angles_arg) {
+  const DoubleArray wrist_position = Doubles(wrist_position_arg, "wrist_position");
+  const DoubleArray wrist_orientation = Doubles(wrist_orientation_arg, "wrist_orientation");
+  const DoubleArray angles = Doubles(angles_arg, "angles");
   const py::ssize_t n_position = BatchSize(wrist_position, "wrist_position", {3}, "(3,) or (N, 3)");
   const py::ssize_t n_orientation =
       BatchSize(wrist_orientation, "wrist_orientation", {4}, "(4,) or (N, 4)");
@@ -115,15 +124,15 @@ void BindHand(py::module_& m) {
       .def_readonly("name", &DigitModel::name)
       .def_property(
           "base_position", [](const DigitModel& d) { return ToArray(d.base_position); },
-          [](DigitModel& d, const DoubleArray& v) { d.base_position = ToVec3(v, "base_position"); },
+          [](DigitModel& d, const DoubleArg& v) { d.base_position = ToVec3(v, "base_position"); },
           "MCP head (fingers) or CMC joint (thumb) in the hand frame, (3,), metres.")
       .def_property(
           "base_orientation", [](const DigitModel& d) { return ToArray(d.base_orientation); },
-          [](DigitModel& d, const DoubleArray& v) { d.base_orientation = ToQuat(v, "base_orientation"); },
+          [](DigitModel& d, const DoubleArg& v) { d.base_orientation = ToQuat(v, "base_orientation"); },
           "Hand frame <- digit base frame, unit quaternion (4,) w, x, y, z.")
       .def_property(
           "segment_length_m", [](const DigitModel& d) { return ToArray3(d.segment_length_m); },
-          [](DigitModel& d, const DoubleArray& v) { d.segment_length_m = ToTriple(v, "segment_length_m"); },
+          [](DigitModel& d, const DoubleArg& v) { d.segment_length_m = ToTriple(v, "segment_length_m"); },
           "Proximal, middle, distal phalanx (thumb: metacarpal, proximal, distal), (3,), metres.")
       .def_property(
           "flexion1_range", [](const DigitModel& d) { return ToPair(d.flexion1); },
@@ -145,22 +154,24 @@ void BindHand(py::module_& m) {
       .def_property_readonly(
           "lower_limits",
           [](const DigitModel& d) {
+            Valid(d);
             return ToArray3({d.flexion1.min_rad, d.abduction1.min_rad, d.flexion2.min_rad});
           },
           "Lower limits of the free angles, (3,), radians.")
       .def_property_readonly(
           "upper_limits",
           [](const DigitModel& d) {
+            Valid(d);
             return ToArray3({d.flexion1.max_rad, d.abduction1.max_rad, d.flexion2.max_rad});
           },
           "Upper limits of the free angles, (3,), radians.")
       .def_property_readonly(
-          "relaxed_angles", [](const DigitModel& d) { return ToArray3(RelaxedAngles(d)); },
+          "relaxed_angles", [](const DigitModel& d) { return ToArray3(RelaxedAngles(Valid(d))); },
           "Relaxed free angles (3,): mid-range curl, no abduction; radians.")
       .def(
           "coupled_angles",
-          [](const DigitModel& d, const DoubleArray& free_angles) {
-            const auto full = CoupledAngles(d, ToTriple(free_angles, "free_angles"));
+          [](const DigitModel& d, const DoubleArg& free_angles) {
+            const auto full = CoupledAngles(Valid(d), ToTriple(free_angles, "free_angles"));
             DoubleArray out({kAnglesPerDigit});
             std::copy(full.begin(), full.end(), out.mutable_data());
             return out;
@@ -169,8 +180,8 @@ void BindHand(py::module_& m) {
           "The four stored angles (4,) from the three free ones (3,), radians.")
       .def(
           "pad_in_base",
-          [](const DigitModel& d, const DoubleArray& free_angles) {
-            return ToArray(DigitPadInBase(d, ToTriple(free_angles, "free_angles")));
+          [](const DigitModel& d, const DoubleArg& free_angles) {
+            return ToArray(DigitPadInBase(Valid(d), ToTriple(free_angles, "free_angles")));
           },
           py::arg("free_angles"),
           "Pad point (3,) in the digit's base frame, metres, for free angles (3,), radians.");
@@ -207,7 +218,7 @@ void BindHand(py::module_& m) {
       .def_property(
           "max_spread_rad",
           [](const HandModel& h) { return ToArray3(h.max_spread_rad); },
-          [](HandModel& h, const DoubleArray& v) { h.max_spread_rad = ToTriple(v, "max_spread_rad"); },
+          [](HandModel& h, const DoubleArg& v) { h.max_spread_rad = ToTriple(v, "max_spread_rad"); },
           "Largest abduction spread index-middle, middle-ring, ring-little, (3,), radians.")
       .def_readwrite("fingertip_top_speed_mps", &HandModel::fingertip_top_speed_mps)
       .def_readwrite("wrist_top_speed_mps", &HandModel::wrist_top_speed_mps)
@@ -232,6 +243,7 @@ void BindHand(py::module_& m) {
       .def(
           "relaxed_angles",
           [](const HandModel& h) {
+            h.Validate();
             DoubleArray out({kDigitCount, kAnglesPerDigit});
             double* o = out.mutable_data();
             for (int d = 0; d < kDigitCount; ++d) {
@@ -243,8 +255,8 @@ void BindHand(py::module_& m) {
           "All digits relaxed, (5, 4) radians, the layout forward_kinematics takes.")
       .def(
           "forward_kinematics",
-          [](const HandModel& h, const DoubleArray& wrist_position, const DoubleArray& wrist_orientation,
-             const DoubleArray& angles) {
+          [](const HandModel& h, const DoubleArg& wrist_position, const DoubleArg& wrist_orientation,
+             const DoubleArg& angles) {
             h.Validate();
             return ForwardKinematicsOf(h, wrist_position, wrist_orientation, angles);
           },

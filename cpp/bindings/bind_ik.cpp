@@ -31,9 +31,9 @@ IkOptions OptionsOr(const std::optional<IkOptions>& options) {
   return o;
 }
 
-IkResult SolveOne(const HandModel& hand, int digit, const DoubleArray& target,
-                  const DoubleArray& wrist_position, const DoubleArray& wrist_orientation,
-                  const std::optional<DoubleArray>& start, const std::optional<IkOptions>& options) {
+IkResult SolveOne(const HandModel& hand, int digit, const DoubleArg& target,
+                  const DoubleArg& wrist_position, const DoubleArg& wrist_orientation,
+                  const std::optional<DoubleArg>& start, const std::optional<IkOptions>& options) {
   hand.Validate();
   const IkOptions o = OptionsOr(options);
   WristState wrist;
@@ -55,12 +55,18 @@ IkResult SolveOne(const HandModel& hand, int digit, const DoubleArray& target,
   return result;
 }
 
-IkBatchResult SolveMany(const HandModel& hand, const IntArray& digits, const DoubleArray& targets,
-                        const DoubleArray& wrist_positions, const DoubleArray& wrist_orientations,
-                        const std::optional<DoubleArray>& starts,
+IkBatchResult SolveMany(const HandModel& hand, const IntArg& digits_arg, const DoubleArg& targets_arg,
+                        const DoubleArg& wrist_positions_arg, const DoubleArg& wrist_orientations_arg,
+                        const std::optional<DoubleArg>& starts_arg,
                         const std::optional<IkOptions>& options) {
   hand.Validate();
   const IkOptions o = OptionsOr(options);
+  const IntArray digits = Ints(digits_arg, "digits");
+  const DoubleArray targets = Doubles(targets_arg, "targets");
+  const DoubleArray wrist_positions = Doubles(wrist_positions_arg, "wrist_positions");
+  const DoubleArray wrist_orientations = Doubles(wrist_orientations_arg, "wrist_orientations");
+  std::optional<DoubleArray> starts;
+  if (starts_arg) starts = Doubles(*starts_arg, "starts");
   RequireShape(targets, "targets", {-1, 3}, "(N, 3)");
   const py::ssize_t n = targets.shape(0);
   RequireShape(digits, "digits", {n}, "(N,) with N = len(targets)");

@@ -29,8 +29,10 @@ std::vector<double> CopyChecked(const DoubleArray& array, const char* name,
   return std::vector<double>(array.data(), array.data() + array.size());
 }
 
-Examples ToExamples(const Mlp& net, const DoubleArray& x, const DoubleArray& y, const char* x_name,
+Examples ToExamples(const Mlp& net, const DoubleArg& x_arg, const DoubleArg& y_arg, const char* x_name,
                     const char* y_name) {
+  const DoubleArray x = Doubles(x_arg, x_name);
+  const DoubleArray y = Doubles(y_arg, y_name);
   Examples examples;
   examples.inputs = CopyChecked(x, x_name, {-1, net.input_size()});
   examples.count = static_cast<int>(x.shape(0));
@@ -80,14 +82,13 @@ py::object Entry(const py::dict& arrays, const std::string& key) {
 
 std::vector<double> EntryValues(const py::dict& arrays, const std::string& key,
                                 const std::vector<py::ssize_t>& shape) {
-  const DoubleArray array = DoubleArray::ensure(Entry(arrays, key));
-  if (!array) throw std::invalid_argument("arrays['" + key + "'] must be a float array");
-  return CopyChecked(array, ("arrays['" + key + "']").c_str(), shape);
+  const std::string name = "arrays['" + key + "']";
+  return CopyChecked(Doubles(DoubleArg{Entry(arrays, key)}, name.c_str()), name.c_str(), shape);
 }
 
 Mlp FromArrays(const py::dict& arrays) {
-  const Int64Array sizes_array = Int64Array::ensure(Entry(arrays, "layer_sizes"));
-  if (!sizes_array || sizes_array.ndim() != 1) {
+  const IntArray sizes_array = Ints(IntArg{Entry(arrays, "layer_sizes")}, "arrays['layer_sizes']");
+  if (sizes_array.ndim() != 1) {
     throw std::invalid_argument("arrays['layer_sizes'] must be a 1-D integer array");
   }
   const std::vector<int> sizes(sizes_array.data(), sizes_array.data() + sizes_array.size());
@@ -176,14 +177,15 @@ void BindMlp(py::module_& m) {
       .def_property_readonly("parameter_count", &Mlp::parameter_count)
       .def_property(
           "parameters", [](const Mlp& net) { return ToArray1(net.parameters()); },
-          [](Mlp& net, const DoubleArray& p) {
-            net.set_parameters(CopyChecked(p, "parameters", {net.parameter_count()}));
+          [](Mlp& net, const DoubleArg& p) {
+            net.set_parameters(CopyChecked(Doubles(p, "parameters"), "parameters", {net.parameter_count()}));
           },
           "Every weight and bias, (parameter_count,): per layer W_l row-major (rows = units of "
           "layer l+1), then b_l.")
       .def(
           "forward",
-          [](const Mlp& net, const DoubleArray& x) {
+          [](const Mlp& net, const DoubleArg& x_arg) {
+            const DoubleArray x = Doubles(x_arg, "x");
             const std::vector<double> inputs = CopyChecked(x, "x", {-1, net.input_size()});
             const py::ssize_t count = x.shape(0);
             DoubleArray out({count, static_cast<py::ssize_t>(net.output_size())});
@@ -197,7 +199,7 @@ void BindMlp(py::module_& m) {
           py::arg("x"), "Outputs (N, output_size) of inputs x (N, input_size), data units.")
       .def(
           "fit_scaling",
-          [](Mlp& net, const DoubleArray& x, const DoubleArray& y, double input_low, double input_high) {
+          [](Mlp& net, const DoubleArg& x, const DoubleArg& y, double input_low, double input_high) {
             FitScaling(net, ToExamples(net, x, y, "x", "y"), ScalingOptions{{input_low, input_high}});
           },
           py::arg("x"), py::arg("y"), py::arg("input_low") = ScalingOptions().input_interval.low,
@@ -207,14 +209,14 @@ void BindMlp(py::module_& m) {
           "[0.1, 0.9] ReLU, [-1, 1] linear).")
       .def(
           "cost",
-          [](const Mlp& net, const DoubleArray& x, const DoubleArray& y) {
+          [](const Mlp& net, const DoubleArg& x, const DoubleArg& y) {
             return Cost(net, ToExamples(net, x, y, "x", "y"));
           },
           py::arg("x"), py::arg("y"),
           "E = mean over examples of 1/2 |output - target|^2, network units.")
       .def(
           "gradient",
-          [](const Mlp& net, const DoubleArray& x, const DoubleArray& y) {
+          [](const Mlp& net, const DoubleArg& x, const DoubleArg& y) {
             std::vector<double> gradient;
             CostGradient(net, ToExamples(net, x, y, "x", "y"), &gradient);
             return ToArray1(gradient);
@@ -222,11 +224,11 @@ void BindMlp(py::module_& m) {
           py::arg("x"), py::arg("y"), "dE/d(parameters), (parameter_count,), by backpropagation.")
       .def(
           "train",
-          [](Mlp& net, const DoubleArray& x, const DoubleArray& y, int epochs, double learning_rate,
+          [](Mlp& net, const DoubleArg& x, const DoubleArg& y, int epochs, double learning_rate,
              int batch_size, const std::string& optimizer, double momentum, double adam_beta1,
              double adam_beta2, double adam_epsilon, bool shuffle, std::uint64_t seed,
              double cost_tolerance, int validation_patience,
-             const std::optional<std::tuple<DoubleArray, DoubleArray>>& validation) {
+             const std::optional<std::tuple<DoubleArg, DoubleArg>>& validation) {
             TrainOptions options;
             options.max_epochs = epochs;
             options.learning_rate = learning_rate;

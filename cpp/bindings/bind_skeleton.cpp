@@ -70,12 +70,13 @@ void BindSkeleton(py::module_& m) {
       "Parent index of each joint in skeleton order (-1 for the wrist).");
   m.def(
       "skeleton_transforms",
-      [](const DoubleArray& wrist_position, const DoubleArray& wrist_orientation,
-         const DoubleArray& finger_angles, const DoubleArray& thumb_angles,
+      [](const DoubleArg& wrist_position, const DoubleArg& wrist_orientation,
+         const DoubleArg& finger_angles, const DoubleArg& thumb_angles,
          const std::optional<HandModel>& hand) {
         const HandModel model = HandOrAdult(hand);
-        const std::vector<HandPose> poses =
-            PosesOf(wrist_position, wrist_orientation, finger_angles, thumb_angles);
+        const std::vector<HandPose> poses = PosesOf(
+            Doubles(wrist_position, "wrist_position"), Doubles(wrist_orientation, "wrist_orientation"),
+            Doubles(finger_angles, "finger_angles"), Doubles(thumb_angles, "thumb_angles"));
         SkeletonFrames frames;
         {
           py::gil_scoped_release release;

@@ -22,6 +22,17 @@ namespace py = pybind11;
 using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 using IntArray = py::array_t<int, py::array::c_style | py::array::forcecast>;
 
+/// An array argument as the caller passed it (a numpy array, a list, a number), for
+/// Doubles and Ints to convert: a wrong dtype then becomes a ValueError naming the argument,
+/// where py::array_t would silently cast strings and dates or fail with pybind11's TypeError
+/// about overloads. Signatures and stubs read as for the py::array_t it converts to.
+template <typename T>
+struct ArrayArg {
+  py::object value;
+};
+using DoubleArg = ArrayArg<double>;
+using IntArg = ArrayArg<int>;
+
 void BindViolin(py::module_& m);
 void BindMlp(py::module_& m);
 void BindPowell(py::module_& m);
@@ -32,6 +43,18 @@ void BindFingering(py::module_& m);
 void BindWrist(py::module_& m);
 void BindWristNetworks(py::module_& m);
 void BindMotion(py::module_& m);
+
+/// `arg` as a C-contiguous float64 array. std::invalid_argument naming `name` unless it is
+/// array-like (not ragged) with an integer or floating-point dtype: bools, strings, dates,
+/// complex numbers and objects are not numbers here.
+DoubleArray Doubles(const DoubleArg& arg, const char* name);
+
+/// `arg` as a C-contiguous int array: an integer dtype, or floating-point values that are
+/// whole numbers; every value must fit an int. std::invalid_argument naming `name` otherwise.
+IntArray Ints(const IntArg& arg, const char* name);
+
+/// Throws std::invalid_argument naming `name` unless `value` is finite.
+double RequireFinite(double value, const char* name);
 
 /// Shape as text, e.g. "(N, 3)", for error messages.
 std::string ShapeText(const py::array& array);
@@ -66,11 +89,32 @@ py::ssize_t BatchSize(const py::array& array, const char* name, const std::vecto
 /// std::invalid_argument naming two arguments whose N differ.
 py::ssize_t SameBatch(const std::vector<std::pair<const char*, py::ssize_t>>& sizes);
 
-/// Reads a (3,) array argument into a vector, checking shape and finiteness.
+/// Reads a (3,) array argument into a vector, checking dtype, shape and finiteness.
 glm::dvec3 ToVec3(const DoubleArray& array, const char* name);
+glm::dvec3 ToVec3(const DoubleArg& arg, const char* name);
 
 /// Reads a (4,) array argument (w, x, y, z) into a unit quaternion, checking shape, finiteness
 /// and length (UnitQuaternion).
 glm::dquat ToQuat(const DoubleArray& array, const char* name);
+glm::dquat ToQuat(const DoubleArg& arg, const char* name);
 
 }  // namespace violinhand::bindings
+
+namespace pybind11::detail {
+
+// ArrayArg<T> takes any object; the conversion, with its checks, happens by name in the
+// binding. Its name in signatures is that of py::array_t<T>.
+template <typename T>
+struct type_caster<violinhand::bindings::ArrayArg<T>> {
+  using Converted = array_t<T, array::c_style | array::forcecast>;
+  PYBIND11_TYPE_CASTER(violinhand::bindings::ArrayArg<T>, handle_type_name<Converted>::name);
+  bool load(handle source, bool) {
+    value.value = reinterpret_borrow<object>(source);
+    return true;
+  }
+  static handle cast(const violinhand::bindings::ArrayArg<T>& arg, return_value_policy, handle) {
+    return arg.value.inc_ref();
+  }
+};
+
+}  // namespace pybind11::detail
