@@ -26,6 +26,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
 from violinhand import _core, files, geometry
+from violinhand.checks import check_fps
 from violinhand.usd import COLOURS, PerformanceLike
 
 __all__ = [
@@ -361,6 +362,7 @@ def preview_video(
     from matplotlib.animation import FFMpegWriter
 
     target = files.check_output_path(path, (".mp4",))
+    fps = check_fps(fps)
     if not ffmpeg_available():
         raise RuntimeError("a video preview needs ffmpeg (Debian package 'ffmpeg')")
     time = np.asarray(performance.time, dtype=np.float64)

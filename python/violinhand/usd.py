@@ -18,7 +18,6 @@ Bow frame (the frame bow_pose maps into the violin frame): origin on the hair at
 
 from __future__ import annotations
 
-import math
 import os
 import tempfile
 from collections.abc import Sequence
@@ -29,6 +28,7 @@ import numpy as np
 from pxr import Gf, Sdf, Usd, UsdGeom, UsdShade, UsdSkel, UsdUtils, Vt
 
 from violinhand import _core, files, geometry
+from violinhand.checks import check_fps
 
 __all__ = [
     "SUPPORTED_EXTENSIONS",
@@ -131,12 +131,12 @@ def build_stage(
 ) -> Usd.Stage:
     """The performance as an in-memory USD stage (see the module's docstring)."""
     violin = violin if violin is not None else _core.Violin()
-    fps = float(performance.fps)
-    if not (math.isfinite(fps) and fps > 0.0):
-        raise ValueError(f"performance.fps must be a positive number, got {performance.fps!r}")
+    fps = check_fps(performance.fps, "performance.fps")
     time = np.asarray(performance.time, dtype=np.float64)
     if time.ndim != 1 or time.size == 0:
         raise ValueError(f"performance.time must be a non-empty (N,) array, got {time.shape}")
+    if not (np.all(np.isfinite(time)) and np.all(np.diff(time) > 0)):
+        raise ValueError("performance.time must be finite and increasing")
     codes = np.round(time * fps, 6)
     frames = _core.skeleton_transforms(
         performance.wrist_position,
