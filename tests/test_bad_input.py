@@ -1,0 +1,705 @@
+"""Bad input at every public entry point, Python API, C++ module and console script.
+
+Every array argument of every binding and public function is fed wrong dtypes, NaN and
+infinities, wrong shapes; every scalar NaN; every model field NaN; every index one past its
+range. Each gets a ValueError (IndexError for an index, FileNotFoundError for a missing file)
+whose message names the argument, and never a crash or NaN in an output. Writers check their
+output path before they read their input, so nothing is computed for a file that cannot be
+written, and nothing is left behind.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import re
+import subprocess
+import sys
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+import violinhand
+from violinhand import _core, cli, files, preview, usd
+from violinhand.score import Score, render_fingered_svg, write_fingered_musicxml
+
+ROOT = Path(__file__).resolve().parent.parent
+OCTAVES = ROOT / "examples" / "g_major_broken_octaves.musicxml"
+IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
+
+# ---------------------------------------------------------------------------------------
+# Array arguments
+
+
+@dataclasses.dataclass(frozen=True)
+class ArrayCall:
+    """A public callable, valid array arguments for it, and which of them are integers."""
+
+    call: Callable[..., Any]
+    arrays: dict[str, np.ndarray]
+    ints: tuple[str, ...] = ()
+    optional: tuple[str, ...] = ()  # None means "not given"
+    int32: bool = True  # integers cross into C++ as int (False: numpy int64 in Python)
+
+    def __call__(self, **changes: Any) -> Any:
+        return self.call(**{**self.arrays, **changes})
+
+
+def _set(target: Any, name: str) -> Callable[..., None]:
+    return lambda **kwargs: setattr(target(), name, kwargs[name])
+
+
+def _mlp() -> violinhand.Mlp:
+    return violinhand.Mlp([3, 4, 2], ["tanh", "linear"], seed=1)
+
+
+XY = {"x": np.linspace(-1, 1, 12).reshape(4, 3), "y": np.linspace(0, 1, 8).reshape(4, 2)}
+HAND = violinhand.Hand.adult()
+PAD = HAND.forward_kinematics(np.zeros(3), IDENTITY, HAND.relaxed_angles()).pad_points
+
+ARRAY_CALLS: dict[str, ArrayCall] = {
+    "Violin.signed_distance": ArrayCall(
+        lambda points: violinhand.Violin().signed_distance(points),
+        {"points": np.array([[0.1, 0.0, 0.01], [0.2, 0.01, -0.01]])},
+    ),
+    "Violin.height_above_string": ArrayCall(
+        lambda points: violinhand.Violin().height_above_string(1, points),
+        {"points": np.array([[0.1, 0.0, 0.01]])},
+    ),
+    "PlayingPose.nut_position_m": ArrayCall(
+        _set(violinhand.PlayingPose, "nut_position_m"),
+        {"nut_position_m": np.array([0.25, 1.45, 0.42])},
+    ),
+    "Digit.base_position": ArrayCall(
+        _set(lambda: violinhand.Hand.adult().digits[0], "base_position"),
+        {"base_position": np.array([0.08, -0.02, 0.0])},
+    ),
+    "Digit.base_orientation": ArrayCall(
+        _set(lambda: violinhand.Hand.adult().digits[0], "base_orientation"),
+        {"base_orientation": IDENTITY},
+    ),
+    "Digit.segment_length_m": ArrayCall(
+        _set(lambda: violinhand.Hand.adult().digits[0], "segment_length_m"),
+        {"segment_length_m": np.array([0.04, 0.022, 0.016])},
+    ),
+    "Hand.max_spread_rad": ArrayCall(
+        _set(violinhand.Hand.adult, "max_spread_rad"), {"max_spread_rad": np.full(3, 0.3)}
+    ),
+    "Digit.coupled_angles": ArrayCall(
+        lambda free_angles: HAND.digits[1].coupled_angles(free_angles),
+        {"free_angles": np.array([0.3, 0.0, 0.6])},
+    ),
+    "Digit.pad_in_base": ArrayCall(
+        lambda free_angles: HAND.digits[2].pad_in_base(free_angles),
+        {"free_angles": np.array([0.3, 0.0, 0.6])},
+    ),
+    "Hand.forward_kinematics": ArrayCall(
+        HAND.forward_kinematics,
+        {
+            "wrist_position": np.zeros((2, 3)),
+            "wrist_orientation": np.tile(IDENTITY, (2, 1)),
+            "angles": np.tile(HAND.relaxed_angles(), (2, 1, 1)),
+        },
+    ),
+    "Hand.solve_ik": ArrayCall(
+        lambda **kw: HAND.solve_ik(1, **kw),
+        {
+            "target": PAD[1] + 0.002,
+            "wrist_position": np.zeros(3),
+            "wrist_orientation": IDENTITY,
+            "start": np.array([0.2, 0.0, 0.4]),
+        },
+        optional=("start",),
+    ),
+    "Hand.solve_ik_batch": ArrayCall(
+        HAND.solve_ik_batch,
+        {
+            "digits": np.array([0, 3]),
+            "targets": PAD[[0, 3]] + 0.002,
+            "wrist_positions": np.zeros((2, 3)),
+            "wrist_orientations": np.tile(IDENTITY, (2, 1)),
+            "starts": np.zeros((2, 3)),
+        },
+        ints=("digits",),
+        optional=("starts",),
+    ),
+    "Mlp.forward": ArrayCall(lambda x: _mlp().forward(x), {"x": XY["x"]}),
+    "Mlp.fit_scaling": ArrayCall(lambda x, y: _mlp().fit_scaling(x, y), XY),
+    "Mlp.cost": ArrayCall(lambda x, y: _mlp().cost(x, y), XY),
+    "Mlp.gradient": ArrayCall(lambda x, y: _mlp().gradient(x, y), XY),
+    "Mlp.train": ArrayCall(lambda x, y: _mlp().train(x, y, epochs=2), XY),
+    "Mlp.parameters": ArrayCall(_set(_mlp, "parameters"), {"parameters": np.zeros(26)}),
+    "skeleton_transforms": ArrayCall(
+        _core.skeleton_transforms,
+        {
+            "wrist_position": np.zeros((2, 3)),
+            "wrist_orientation": np.tile(IDENTITY, (2, 1)),
+            "finger_angles": np.zeros((2, 4, 4)),
+            "thumb_angles": np.zeros((2, 4)),
+        },
+    ),
+    "Score.from_notes": ArrayCall(
+        Score.from_notes,
+        {
+            "pitch": np.array([67, 69, 71]),
+            "onset": np.array([0.0, 1.0, 2.0]),
+            "duration": np.array([1.0, 1.0, 2.0]),
+            "velocity": np.array([0.5, 0.6, 0.7]),
+            "slur": np.array([0, 0, -1]),
+            "string": np.array([1, -1, -1]),
+            "finger": np.array([-1, -1, 1]),
+        },
+        ints=("pitch", "slur", "string", "finger"),
+        optional=("velocity", "slur", "string", "finger"),
+        int32=False,
+    ),
+}
+
+
+def _arguments(kind: str) -> list[Any]:
+    return [
+        pytest.param(name, argument, id=f"{name}-{argument}")
+        for name, entry in ARRAY_CALLS.items()
+        for argument in entry.arrays
+        if kind == "all" or (kind == "int") == (argument in entry.ints)
+    ]
+
+
+def _outputs(value: Any) -> Iterator[np.ndarray]:
+    """Every float array in a result (arrays, dicts of them, result objects)."""
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind == "f":
+            yield value
+    elif isinstance(value, dict):
+        for item in value.values():
+            yield from _outputs(item)
+    elif isinstance(value, float):
+        yield np.array(value)
+    elif type(value).__module__ == "violinhand._core" and not hasattr(value, "__members__"):
+        for name in dir(value):
+            # A training summary's validation costs are NaN by definition without validation
+            # examples (documented); everything else must be a number.
+            if not name.startswith("_") and "validation_cost" not in name:
+                yield from _outputs(getattr(value, name))
+
+
+@pytest.mark.parametrize("name", ARRAY_CALLS)
+def test_valid_arguments_give_finite_outputs(name: str) -> None:
+    for output in _outputs(ARRAY_CALLS[name]()):
+        assert np.all(np.isfinite(output))
+
+
+def _bad_dtypes(valid: np.ndarray) -> dict[str, Any]:
+    return {
+        "str": np.full(valid.shape, "1"),
+        "complex": valid.astype(complex),
+        "bool": np.ones(valid.shape, dtype=bool),
+        "object": np.full(valid.shape, None, dtype=object),
+        "datetime": np.full(valid.shape, np.datetime64("2024-01-01")),
+        "ragged": [valid.tolist(), [0]],
+        "text": "not an array",
+        "none": None,
+    }
+
+
+DTYPE_KINDS = ["str", "complex", "bool", "object", "datetime", "ragged", "text", "none"]
+
+
+@pytest.mark.parametrize(
+    ("name", "argument", "kind"),
+    [
+        pytest.param(*p.values, kind, id=f"{p.id}-{kind}")
+        for p in _arguments("all")
+        for kind in DTYPE_KINDS
+        # None for an optional argument means "not given".
+        if not (kind == "none" and p.values[1] in ARRAY_CALLS[p.values[0]].optional)
+    ],
+)
+def test_wrong_dtypes_are_value_errors_naming_the_argument(
+    name: str, argument: str, kind: str
+) -> None:
+    entry = ARRAY_CALLS[name]
+    bad = _bad_dtypes(entry.arrays[argument])[kind]
+    with pytest.raises(ValueError, match=re.escape(argument)):
+        entry(**{argument: bad})
+
+
+@pytest.mark.parametrize(("name", "argument"), _arguments("float"))
+@pytest.mark.parametrize("value", [np.nan, np.inf, -np.inf])
+def test_non_finite_values_are_value_errors_naming_the_argument(
+    name: str, argument: str, value: float
+) -> None:
+    entry = ARRAY_CALLS[name]
+    bad = np.array(entry.arrays[argument], dtype=np.float64)
+    bad.flat[-1] = value
+    with pytest.raises(ValueError, match=re.escape(argument)):
+        entry(**{argument: bad})
+
+
+@pytest.mark.parametrize(
+    ("name", "argument", "value"),
+    [
+        pytest.param(*p.values, value, id=f"{p.id}-{value:g}")
+        for p in _arguments("int")
+        for value in (0.5, np.nan, 2.0**40, -(2.0**40))
+        # Integers that Python keeps as int64 may exceed an int.
+        if abs(value) < 2**31 or ARRAY_CALLS[p.values[0]].int32
+    ],
+)
+def test_integer_arguments_must_be_whole_and_fit(name: str, argument: str, value: float) -> None:
+    entry = ARRAY_CALLS[name]
+    bad = np.array(entry.arrays[argument], dtype=np.float64)
+    bad.flat[0] = value
+    with pytest.raises(ValueError, match=re.escape(argument)):
+        entry(**{argument: bad})
+
+
+@pytest.mark.parametrize(("name", "argument"), _arguments("all"))
+def test_wrong_shapes_are_value_errors_naming_the_argument(name: str, argument: str) -> None:
+    entry = ARRAY_CALLS[name]
+    valid = entry.arrays[argument]
+    for bad in (np.stack([valid, valid], axis=-1), valid.reshape(-1)[:1].reshape(())):
+        with pytest.raises(ValueError, match=re.escape(argument)):
+            entry(**{argument: bad})
+
+
+def test_whole_floats_and_any_integer_width_are_accepted_as_integers() -> None:
+    entry = ARRAY_CALLS["Hand.solve_ik_batch"]
+    expected = entry().angles
+    for digits in (np.array([0.0, 3.0]), np.array([0, 3], dtype=np.uint8), [0, 3]):
+        np.testing.assert_array_equal(entry(digits=digits).angles, expected)
+
+
+# ---------------------------------------------------------------------------------------
+# Scalars, model fields, indices
+
+NOT_FINITE = [np.nan, np.inf, -np.inf]
+
+
+@pytest.mark.parametrize("value", NOT_FINITE)
+@pytest.mark.parametrize(
+    ("method", "argument"),
+    [
+        ("stop_distance", "semitones"),
+        ("semitones_at", "x_m"),
+        ("fingerboard_width", "x_m"),
+        ("fingerboard_surface_height", "y_m"),
+        ("fingerboard_normal", "y_m"),
+    ],
+)
+def test_violin_scalars_must_be_finite(method: str, argument: str, value: float) -> None:
+    with pytest.raises(ValueError, match=argument):
+        getattr(violinhand.Violin(), method)(value)
+
+
+@pytest.mark.parametrize("value", NOT_FINITE)
+def test_violin_points_on_strings_and_neck_must_be_finite(value: float) -> None:
+    violin = violinhand.Violin()
+    with pytest.raises(ValueError, match="x_m"):
+        violin.string_point(0, value)
+    with pytest.raises(ValueError, match="x_m"):
+        violin.neck_surface_point(value, 0.5)
+    with pytest.raises(ValueError, match="angle_rad"):
+        violin.neck_surface_point(0.05, value)
+
+
+def test_semitones_at_the_bridge_or_beyond_is_an_error() -> None:
+    violin = violinhand.Violin()
+    for x in (violin.string_length_m, 1.0):
+        with pytest.raises(ValueError, match="x_m must lie before the bridge"):
+            violin.semitones_at(x)
+
+
+VIOLIN_FIELDS = [
+    "string_length_m",
+    "string_spread_nut_m",
+    "string_spread_bridge_m",
+    "fingerboard_length_m",
+    "fingerboard_width_nut_m",
+    "fingerboard_width_end_m",
+    "fingerboard_cross_radius_m",
+    "fingerboard_edge_thickness_m",
+    "neck_length_m",
+    "neck_depth_nut_m",
+    "neck_depth_heel_m",
+    "fingerboard_end_margin_m",
+    "string_height_nut_m",
+    "string_height_end_m",
+    "string_diameter_m",
+]
+
+
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [
+        (field, value)
+        for field in VIOLIN_FIELDS
+        for value in (np.nan, 0.0, -1.0)
+        if not (field == "fingerboard_end_margin_m" and value == 0.0)  # no margin is valid
+    ],
+)
+def test_every_violin_method_checks_the_model_first(field: str, value: float) -> None:
+    violin = violinhand.Violin()
+    is_list = isinstance(getattr(violin, field), list)
+    setattr(violin, field, [value] * 4 if is_list else value)
+    calls = [
+        lambda: violin.stop_point(0, 3),
+        lambda: violin.stop_distance(3),
+        lambda: violin.semitones_at(0.1),
+        lambda: violin.highest_semitone,
+        lambda: violin.placements(69),
+        lambda: violin.string_point(1, 0.1),
+        lambda: violin.string_direction(1),
+        lambda: violin.fingerboard_width(0.1),
+        lambda: violin.fingerboard_normal(0.0),
+        lambda: violin.signed_distance(np.zeros((1, 3))),
+        lambda: violin.height_above_string(0, np.zeros((1, 3))),
+        lambda: violin.neck_surface_point(0.05, 1.0),
+        lambda: violin.violin_to_world(),
+    ]
+    for call in calls:
+        with pytest.raises(ValueError, match=field):
+            call()
+
+
+@pytest.mark.parametrize("field", ["yaw_rad", "elevation_rad", "roll_rad"])
+def test_a_playing_pose_that_is_not_finite_is_refused(field: str) -> None:
+    violin = violinhand.Violin()
+    pose = violin.pose
+    setattr(pose, field, np.nan)
+    violin.pose = pose
+    with pytest.raises(ValueError, match="pose"):
+        violin.violin_to_world()
+
+
+DIGIT_FIELDS = {
+    "pad_radius_m": np.nan,
+    "pad_angle_rad": np.nan,
+    "flexion3_ratio": np.nan,
+    "flexion1_range": (np.nan, 1.0),
+    "abduction1_range": (0.2, -0.2),
+    "flexion2_range": (0.0, np.inf),
+    "segment_length_m": np.array([0.04, 1.0, 0.016]),
+}
+
+
+@pytest.mark.parametrize("field", DIGIT_FIELDS)
+def test_every_hand_and_digit_call_checks_the_digit_first(field: str) -> None:
+    hand = violinhand.Hand.adult()
+    digit = hand.digits[2]
+    setattr(digit, field, DIGIT_FIELDS[field])
+    name = field.removesuffix("_range")
+    calls = [
+        lambda: digit.relaxed_angles,
+        lambda: digit.lower_limits,
+        lambda: digit.coupled_angles(np.zeros(3)),
+        lambda: digit.pad_in_base(np.zeros(3)),
+        lambda: hand.relaxed_angles(),
+        lambda: hand.forward_kinematics(np.zeros(3), IDENTITY, np.zeros((5, 4))),
+        lambda: hand.solve_ik(0, np.zeros(3), np.zeros(3), IDENTITY),
+        lambda: _core.skeleton_transforms(
+            np.zeros((1, 3)), IDENTITY[None], np.zeros((1, 4, 4)), np.zeros((1, 4)), hand=hand
+        ),
+        lambda: _core.bone_segments(hand),
+    ]
+    for call in calls:
+        with pytest.raises(ValueError, match=f"ring.{name}"):
+            call()
+
+
+@pytest.mark.parametrize("size", [0.0, -1.0, np.nan, np.inf, 1e300])
+def test_hand_size_factor_is_bounded(size: float) -> None:
+    with pytest.raises(ValueError, match="size_factor"):
+        violinhand.Hand.adult(size)
+
+
+@pytest.mark.parametrize("field", ["fingertip_top_speed_mps", "wrist_top_speed_mps"])
+@pytest.mark.parametrize("value", [np.nan, np.inf, 0.0])
+def test_hand_speeds_must_be_positive_and_finite(field: str, value: float) -> None:
+    hand = violinhand.Hand.adult()
+    setattr(hand, field, value)
+    with pytest.raises(ValueError, match="top speeds"):
+        hand.validate()
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: violinhand.Violin().stop_point(4, 0),
+        lambda: violinhand.Violin().stop_point(0, -1),
+        lambda: violinhand.Violin().stop_point(0, 2**31 - 1),
+        lambda: violinhand.Violin().string_point(-1, 0.0),
+        lambda: violinhand.Violin().string_direction(4),
+        lambda: violinhand.Violin().height_above_string(4, np.zeros((1, 3))),
+        lambda: HAND.digit(5),
+        lambda: HAND.solve_ik(5, np.zeros(3), np.zeros(3), IDENTITY),
+        lambda: HAND.solve_ik_batch([0, 9], np.zeros((2, 3)), np.zeros(3), IDENTITY),
+    ],
+    ids=[
+        "stop_point-string",
+        "stop_point-below",
+        "stop_point-above",
+        "string_point",
+        "string_direction",
+        "height_above_string",
+        "digit",
+        "solve_ik",
+        "solve_ik_batch",
+    ],
+)
+def test_indices_out_of_range_are_index_errors(call: Callable[[], Any]) -> None:
+    with pytest.raises(IndexError, match=r"must be|must lie|must be in"):
+        call()
+
+
+@pytest.mark.parametrize("sizes", [[0, 3], [3, -1], [50000, 50000], [2**20, 2**20, 1]], ids=str)
+def test_network_topologies_that_cannot_exist_are_refused_before_allocation(
+    sizes: list[int],
+) -> None:
+    with pytest.raises(ValueError, match="layer_sizes|parameters"):
+        violinhand.Mlp(sizes, ["linear"] * (len(sizes) - 1))
+
+
+def test_far_targets_and_wild_angles_still_give_finite_answers() -> None:
+    far = HAND.solve_ik(0, np.array([1e3, -1e3, 1e3]), np.zeros(3), IDENTITY)
+    assert far.summary.status == violinhand.IkStatus.UNREACHABLE
+    assert np.all(np.isfinite(far.angles)) and np.isfinite(far.summary.residual_m)
+    wild = HAND.forward_kinematics(np.zeros(3), IDENTITY, np.full((5, 4), 1e6))
+    assert np.all(np.isfinite(wild.joint_world))
+    distances = violinhand.Violin().signed_distance(np.array([[1e6, -1e6, 1e6], [-5, 0, 0]]))
+    assert np.all(np.isfinite(distances))
+
+
+# ---------------------------------------------------------------------------------------
+# Tempo and frame rates
+
+
+@pytest.mark.parametrize("tempo", [0, -60, np.nan, np.inf, 1e6, "fast", None, True])
+def test_tempo_zero_negative_nan_or_absurd(tempo: Any) -> None:
+    with pytest.raises(ValueError, match="tempo"):
+        Score.from_notes([67], [0], [1], tempo=tempo)
+    if tempo is not None:
+        with pytest.raises(ValueError, match="tempo"):
+            violinhand.load_score(OCTAVES, tempo=tempo)
+
+
+BAD_FPS = [0, -24, np.nan, np.inf, 1001, 1e9, "60", None, True]
+
+
+@pytest.mark.parametrize("fps", BAD_FPS, ids=str)
+def test_fps_zero_negative_nan_or_absurd(fps: Any, tmp_path: Path) -> None:
+    from fk_performance import fk_performance
+
+    performance = fk_performance(fps=30.0)
+    performance.fps = fps
+    with pytest.raises(ValueError, match="fps"):
+        usd.build_stage(performance)
+    with pytest.raises(ValueError, match="fps"):
+        preview.preview_video(fk_performance(fps=30.0), tmp_path / "clip.mp4", fps=fps)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("change", ["nan", "decreasing"])
+def test_performance_time_must_be_finite_and_increasing(change: str) -> None:
+    from fk_performance import fk_performance
+
+    performance = fk_performance(fps=30.0)
+    time = performance.time.copy()
+    if change == "nan":
+        time[3] = np.nan
+    else:
+        time[3] = time[1]
+    performance.time = time
+    with pytest.raises(ValueError, match="performance.time"):
+        usd.build_stage(performance)
+
+
+# ---------------------------------------------------------------------------------------
+# Files in
+
+
+def test_network_files_that_are_not_ours_are_value_errors(tmp_path: Path) -> None:
+    cases = {
+        "garbage.npz": b"not a zip file",
+        "truncated.npz": b"PK\x03\x04\x14\x00\x00",
+        "empty.npz": b"",
+    }
+    for name, content in cases.items():
+        (tmp_path / name).write_bytes(content)
+        with pytest.raises(ValueError, match="is not a violinhand network file"):
+            violinhand.load_networks(tmp_path / name)
+    np.savez(tmp_path / "pickled.npz", weights=np.array([None, 1], dtype=object))
+    np.savez(tmp_path / "version.npz", format_version=np.array("one"))
+    for name in ("pickled.npz", "version.npz"):
+        with pytest.raises(ValueError, match="is not a violinhand network file"):
+            violinhand.load_networks(tmp_path / name)
+    with pytest.raises(ValueError, match="is not a violinhand network file"):
+        violinhand.load_networks(tmp_path)
+    with pytest.raises(FileNotFoundError, match="missing.npz"):
+        violinhand.load_networks(tmp_path / "missing.npz")
+
+
+def test_a_malformed_network_in_a_file_is_named(tmp_path: Path) -> None:
+    arrays = {f"paper/{k}": v for k, v in _mlp().to_arrays().items()}
+    arrays["paper/layer_sizes"] = np.array(["3", "4", "2"])
+    np.savez(tmp_path / "bad.npz", format_version=np.array(1), **arrays)
+    with pytest.raises(ValueError, match=r"network 'paper'.*layer_sizes"):
+        violinhand.load_networks(tmp_path / "bad.npz")
+
+
+# ---------------------------------------------------------------------------------------
+# Files out: checked before any work, nothing left behind
+
+
+class Untouchable:
+    """An input that fails the test when a writer reads it: the path check must come first."""
+
+    def __getattr__(self, name: str) -> Any:
+        raise AssertionError(f"the writer read its input ({name}) before checking the path")
+
+    def __len__(self) -> int:
+        raise AssertionError("the writer read its input before checking the path")
+
+    def items(self) -> Any:
+        raise AssertionError("the writer read its input before checking the path")
+
+
+WRITERS: dict[str, tuple[Callable[[Path], Any], str]] = {
+    "write_usd": (lambda path: usd.write_usd(Untouchable(), path), ".usda"),
+    "save_networks": (lambda path: violinhand.save_networks(path, Untouchable()), ".npz"),
+    "write_fingered_musicxml": (
+        lambda path: write_fingered_musicxml(Untouchable(), [0], [0], path),
+        ".musicxml",
+    ),
+    "render_fingered_svg": (
+        lambda path: render_fingered_svg(Untouchable(), [0], [0], path),
+        ".svg",
+    ),
+    "contact_sheet": (lambda path: preview.contact_sheet(Untouchable(), path), ".png"),
+    "fingertip_plot": (lambda path: preview.fingertip_plot(Untouchable(), path), ".png"),
+    "preview_video": (lambda path: preview.preview_video(Untouchable(), path), ".mp4"),
+}
+
+
+@pytest.fixture
+def unwritable_directory(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[Path]:
+    """A directory the process may not write into. Root may write anywhere, so for root the
+    permission check (os.access) is told the truth it would see as any other user."""
+    directory = tmp_path / "read-only"
+    directory.mkdir()
+    directory.chmod(0o555)
+    if os.access(directory, os.W_OK):
+        real_access = os.access
+
+        def access(path: Any, mode: int, **kwargs: Any) -> bool:
+            if Path(path) == directory and mode & os.W_OK:
+                return False
+            return real_access(path, mode, **kwargs)
+
+        monkeypatch.setattr(files.os, "access", access)
+    yield directory
+    directory.chmod(0o755)
+
+
+@pytest.mark.parametrize("writer", WRITERS)
+def test_output_paths_are_checked_before_any_work(
+    writer: str, tmp_path: Path, unwritable_directory: Path
+) -> None:
+    write, suffix = WRITERS[writer]
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        write(tmp_path / "missing" / f"out{suffix}")
+    with pytest.raises(PermissionError, match="not writable"):
+        write(unwritable_directory / f"out{suffix}")
+    (tmp_path / f"taken{suffix}").mkdir()
+    with pytest.raises(IsADirectoryError, match="is a directory"):
+        write(tmp_path / f"taken{suffix}")
+    with pytest.raises(ValueError, match="must end in one of"):
+        write(tmp_path / "out.unknown")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["read-only", f"taken{suffix}"]
+    assert list(unwritable_directory.iterdir()) == []
+
+
+def test_a_failing_write_leaves_neither_file_nor_temporary(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from fk_performance import fk_performance
+
+    def failing_export(stage: Any, path: str) -> None:
+        Path(path).write_text("half a stage")
+        raise OSError("disk full")
+
+    monkeypatch.setattr(usd, "_export", failing_export)
+    with pytest.raises(OSError, match="disk full"):
+        usd.write_usd(fk_performance(fps=30.0), tmp_path / "piece.usda")
+    assert list(tmp_path.iterdir()) == []
+
+
+# ---------------------------------------------------------------------------------------
+# The console script
+
+
+def _cli(capsys: pytest.CaptureFixture[str], argv: list[str]) -> tuple[int, list[str]]:
+    status = cli.main(argv)
+    return status, capsys.readouterr().err.splitlines()
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["score", "{tmp}/missing.musicxml"], "no such score file"),
+        (["score", "{tmp}/garbage.musicxml"], "could not read"),
+        (["score", "{tmp}/page.musicxml"], "could not read"),
+        (["score", "{tmp}"], "is a directory"),
+        (["score", str(OCTAVES), "--tempo", "nan"], "tempo"),
+        (["score", str(OCTAVES), "--tempo", "-1"], "tempo"),
+        (["score", str(OCTAVES), "--tempo", "inf"], "tempo"),
+        (["score", str(OCTAVES), "--part", "7"], "no part 7"),
+        (["score", str(OCTAVES), "--top-pitch", "sixty"], "invalid int value"),
+        (["render", "{tmp}/missing.usda", "-o", "{tmp}/out.png"], "no stage"),
+        (["render", "{tmp}/missing.usda", "-o", "{tmp}/nowhere/out.png"], "does not exist"),
+        (["render", "{tmp}/missing.usda", "-o", "{tmp}/out.txt"], "must end in one of"),
+        (["render", "{tmp}/s.usda", "-o", "{tmp}/o.png", "--samples", "0"], "samples"),
+        (["render", "{tmp}/s.usda", "-o", "{tmp}/o.png", "--resolution", "9x9"], "resolution"),
+        (["frobnicate"], "invalid choice"),
+    ],
+)
+def test_cli_bad_input_is_one_error_line_and_status_2(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, argv: list[str], message: str
+) -> None:
+    (tmp_path / "garbage.musicxml").write_bytes(bytes(range(256)) * 4)
+    (tmp_path / "page.musicxml").write_text("<!DOCTYPE html><html><body>score</body></html>")
+    before = sorted(tmp_path.iterdir())
+    status, err = _cli(capsys, [a.replace("{tmp}", str(tmp_path)) for a in argv])
+    assert status == cli.EXIT_BAD_INPUT
+    assert len(err) == 1, err
+    assert err[0].startswith("violinhand: error: ")
+    assert message in err[0]
+    assert sorted(tmp_path.iterdir()) == before
+
+
+def test_cli_internal_failure_is_one_line_and_status_1(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    def broken(*args: Any, **kwargs: Any) -> None:
+        raise RuntimeError("the core\nfell over")
+
+    monkeypatch.setattr(cli, "load_score", broken)
+    status, err = _cli(capsys, ["score", str(OCTAVES)])
+    assert status == cli.EXIT_INTERNAL_ERROR
+    assert err == ["violinhand: internal error: RuntimeError: the core fell over"]
+
+
+def test_cli_bad_input_prints_no_traceback_from_the_console_script(tmp_path: Path) -> None:
+    (tmp_path / "garbage.mxl").write_bytes(b"PK\x03\x04 truncated")
+    result = subprocess.run(
+        [sys.executable, "-m", "violinhand.cli", "score", str(tmp_path / "garbage.mxl")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert result.returncode == cli.EXIT_BAD_INPUT
+    lines = result.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("violinhand: error: could not read"), lines
