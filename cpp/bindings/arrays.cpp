@@ -52,7 +52,8 @@ IntArray Ints(const IntArg& arg, const char* name) {
 
 double RequireFinite(double value, const char* name) {
   if (!std::isfinite(value)) {
-    throw std::invalid_argument(std::string(name) + " must be finite, got " + std::to_string(value));
+    throw std::invalid_argument(std::string(name) + " must be finite, got " +
+                                std::to_string(value));
   }
   return value;
 }
@@ -158,7 +159,9 @@ glm::dvec3 ToVec3(const DoubleArray& array, const char* name) {
   return glm::dvec3(d[0], d[1], d[2]);
 }
 
-glm::dvec3 ToVec3(const DoubleArg& arg, const char* name) { return ToVec3(Doubles(arg, name), name); }
+glm::dvec3 ToVec3(const DoubleArg& arg, const char* name) {
+  return ToVec3(Doubles(arg, name), name);
+}
 
 glm::dquat ToQuat(const DoubleArray& array, const char* name) {
   RequireShape(array, name, {4}, "(4,)");
@@ -166,6 +169,8 @@ glm::dquat ToQuat(const DoubleArray& array, const char* name) {
   return UnitQuaternion(array.data(), name, 0);
 }
 
-glm::dquat ToQuat(const DoubleArg& arg, const char* name) { return ToQuat(Doubles(arg, name), name); }
+glm::dquat ToQuat(const DoubleArg& arg, const char* name) {
+  return ToQuat(Doubles(arg, name), name);
+}
 
 }  // namespace violinhand::bindings

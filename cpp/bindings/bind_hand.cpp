@@ -55,7 +55,8 @@ const DigitModel& Valid(const DigitModel& digit) {
 }
 
 HandKinematics ForwardKinematicsOf(const HandModel& hand, const DoubleArg& wrist_position_arg,
-                                   const DoubleArg& wrist_orientation_arg, const DoubleArg& angles_arg) {
+                                   const DoubleArg& wrist_orientation_arg,
+                                   const DoubleArg& angles_arg) {
   const DoubleArray wrist_position = Doubles(wrist_position_arg, "wrist_position");
   const DoubleArray wrist_orientation = Doubles(wrist_orientation_arg, "wrist_orientation");
   const DoubleArray angles = Doubles(angles_arg, "angles");
@@ -128,11 +129,15 @@ void BindHand(py::module_& m) {
           "MCP head (fingers) or CMC joint (thumb) in the hand frame, (3,), metres.")
       .def_property(
           "base_orientation", [](const DigitModel& d) { return ToArray(d.base_orientation); },
-          [](DigitModel& d, const DoubleArg& v) { d.base_orientation = ToQuat(v, "base_orientation"); },
+          [](DigitModel& d, const DoubleArg& v) {
+            d.base_orientation = ToQuat(v, "base_orientation");
+          },
           "Hand frame <- digit base frame, unit quaternion (4,) w, x, y, z.")
       .def_property(
           "segment_length_m", [](const DigitModel& d) { return ToArray3(d.segment_length_m); },
-          [](DigitModel& d, const DoubleArg& v) { d.segment_length_m = ToTriple(v, "segment_length_m"); },
+          [](DigitModel& d, const DoubleArg& v) {
+            d.segment_length_m = ToTriple(v, "segment_length_m");
+          },
           "Proximal, middle, distal phalanx (thumb: metacarpal, proximal, distal), (3,), metres.")
       .def_property(
           "flexion1_range", [](const DigitModel& d) { return ToPair(d.flexion1); },
@@ -146,7 +151,8 @@ void BindHand(py::module_& m) {
           "flexion2_range", [](const DigitModel& d) { return ToPair(d.flexion2); },
           [](DigitModel& d, const Range& r) { d.flexion2 = ToRange(r); },
           "(min_rad, max_rad) of flexion 2.")
-      .def_readwrite("flexion3_ratio", &DigitModel::flexion3_ratio, "flexion 3 = ratio x flexion 2.")
+      .def_readwrite("flexion3_ratio", &DigitModel::flexion3_ratio,
+                     "flexion 3 = ratio x flexion 2.")
       .def_readwrite("pad_radius_m", &DigitModel::pad_radius_m,
                      "Fingertip sphere around the distal bone's end, metres.")
       .def_readwrite("pad_angle_rad", &DigitModel::pad_angle_rad,
@@ -195,14 +201,17 @@ void BindHand(py::module_& m) {
       .def_readonly("pad_points", &HandKinematics::pad_points, "(N, 5, 3) pad points, metres.")
       .def_readonly("pad_normals", &HandKinematics::pad_normals, "(N, 5, 3) outward unit pad normals.");
 
-  py::class_<HandModel>(m, "Hand",
-                        "The violinist's left hand. Hand frame: origin at the wrist joint, +X along "
-                        "the middle metacarpal, +Y toward the little finger, +Z out of the back of "
-                        "the hand. Digits 0..4: index, middle, ring, little, thumb.")
+  py::class_<HandModel>(
+      m, "Hand",
+      "The violinist's left hand. Hand frame: origin at the wrist joint, +X along "
+      "the middle metacarpal, +Y toward the little finger, +Z out of the back of "
+      "the hand. Digits 0..4: index, middle, ring, little, thumb.")
       .def_static("adult", &HandModel::Adult, py::arg("size") = 1.0,
                   "The adult hand (Buryanov and Kotiuk 2010), every length times `size`.")
       .def("__copy__", [](const HandModel& h) { return HandModel(h); })
-      .def("__deepcopy__", [](const HandModel& h, const py::dict&) { return HandModel(h); }, py::arg("memo"))
+      .def(
+          "__deepcopy__", [](const HandModel& h, const py::dict&) { return HandModel(h); },
+          py::arg("memo"))
       .def_property_readonly(
           "digits",
           [](HandModel& hand) {
@@ -216,9 +225,10 @@ void BindHand(py::module_& m) {
       .def("digit", &DigitOf, py::arg("index"), py::return_value_policy::reference_internal,
            "Digit `index` (0..4), a live view; IndexError outside 0..4.")
       .def_property(
-          "max_spread_rad",
-          [](const HandModel& h) { return ToArray3(h.max_spread_rad); },
-          [](HandModel& h, const DoubleArg& v) { h.max_spread_rad = ToTriple(v, "max_spread_rad"); },
+          "max_spread_rad", [](const HandModel& h) { return ToArray3(h.max_spread_rad); },
+          [](HandModel& h, const DoubleArg& v) {
+            h.max_spread_rad = ToTriple(v, "max_spread_rad");
+          },
           "Largest abduction spread index-middle, middle-ring, ring-little, (3,), radians.")
       .def_readwrite("fingertip_top_speed_mps", &HandModel::fingertip_top_speed_mps)
       .def_readwrite("wrist_top_speed_mps", &HandModel::wrist_top_speed_mps)
@@ -255,8 +265,8 @@ void BindHand(py::module_& m) {
           "All digits relaxed, (5, 4) radians, the layout forward_kinematics takes.")
       .def(
           "forward_kinematics",
-          [](const HandModel& h, const DoubleArg& wrist_position, const DoubleArg& wrist_orientation,
-             const DoubleArg& angles) {
+          [](const HandModel& h, const DoubleArg& wrist_position,
+             const DoubleArg& wrist_orientation, const DoubleArg& angles) {
             h.Validate();
             return ForwardKinematicsOf(h, wrist_position, wrist_orientation, angles);
           },

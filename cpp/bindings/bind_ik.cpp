@@ -55,8 +55,9 @@ IkResult SolveOne(const HandModel& hand, int digit, const DoubleArg& target,
   return result;
 }
 
-IkBatchResult SolveMany(const HandModel& hand, const IntArg& digits_arg, const DoubleArg& targets_arg,
-                        const DoubleArg& wrist_positions_arg, const DoubleArg& wrist_orientations_arg,
+IkBatchResult SolveMany(const HandModel& hand, const IntArg& digits_arg,
+                        const DoubleArg& targets_arg, const DoubleArg& wrist_positions_arg,
+                        const DoubleArg& wrist_orientations_arg,
                         const std::optional<DoubleArg>& starts_arg,
                         const std::optional<IkOptions>& options) {
   hand.Validate();

@@ -29,8 +29,8 @@ std::vector<double> CopyChecked(const DoubleArray& array, const char* name,
   return std::vector<double>(array.data(), array.data() + array.size());
 }
 
-Examples ToExamples(const Mlp& net, const DoubleArg& x_arg, const DoubleArg& y_arg, const char* x_name,
-                    const char* y_name) {
+Examples ToExamples(const Mlp& net, const DoubleArg& x_arg, const DoubleArg& y_arg,
+                    const char* x_name, const char* y_name) {
   const DoubleArray x = Doubles(x_arg, x_name);
   const DoubleArray y = Doubles(y_arg, y_name);
   Examples examples;
@@ -155,8 +155,8 @@ void BindMlp(py::module_& m) {
   py::class_<Mlp>(m, "Mlp",
                   "A fully connected network: u = input_scale * x + input_offset, "
                   "h[l+1] = f_l(W_l h[l] + b_l), y = (h[L] - output_offset) / output_scale.")
-      .def(py::init([](const std::vector<int>& layer_sizes, const std::vector<std::string>& activations,
-                       std::uint64_t seed) {
+      .def(py::init([](const std::vector<int>& layer_sizes,
+                       const std::vector<std::string>& activations, std::uint64_t seed) {
              std::vector<Activation> parsed;
              for (const std::string& name : activations) parsed.push_back(ActivationFromName(name));
              return Mlp(layer_sizes, parsed, seed);
@@ -169,7 +169,8 @@ void BindMlp(py::module_& m) {
       .def_property_readonly("activations",
                              [](const Mlp& net) {
                                std::vector<std::string> names;
-                               for (Activation a : net.activations()) names.push_back(ActivationName(a));
+                               for (Activation a : net.activations())
+                                 names.push_back(ActivationName(a));
                                return names;
                              })
       .def_property_readonly("input_size", &Mlp::input_size)
@@ -178,7 +179,8 @@ void BindMlp(py::module_& m) {
       .def_property(
           "parameters", [](const Mlp& net) { return ToArray1(net.parameters()); },
           [](Mlp& net, const DoubleArg& p) {
-            net.set_parameters(CopyChecked(Doubles(p, "parameters"), "parameters", {net.parameter_count()}));
+            net.set_parameters(
+                CopyChecked(Doubles(p, "parameters"), "parameters", {net.parameter_count()}));
           },
           "Every weight and bias, (parameter_count,): per layer W_l row-major (rows = units of "
           "layer l+1), then b_l.")
@@ -199,7 +201,8 @@ void BindMlp(py::module_& m) {
           py::arg("x"), "Outputs (N, output_size) of inputs x (N, input_size), data units.")
       .def(
           "fit_scaling",
-          [](Mlp& net, const DoubleArg& x, const DoubleArg& y, double input_low, double input_high) {
+          [](Mlp& net, const DoubleArg& x, const DoubleArg& y, double input_low,
+             double input_high) {
             FitScaling(net, ToExamples(net, x, y, "x", "y"), ScalingOptions{{input_low, input_high}});
           },
           py::arg("x"), py::arg("y"), py::arg("input_low") = ScalingOptions().input_interval.low,
@@ -270,11 +273,13 @@ void BindMlp(py::module_& m) {
            "Dict of numpy arrays: layer_sizes (L+1,) int64, activations (L,) str, "
            "layer<l>/weights (n[l+1], n[l]), layer<l>/biases (n[l+1],), input_scale, "
            "input_offset (n[0],), output_scale, output_offset (n[L],).")
-      .def_static("from_arrays", &FromArrays, py::arg("arrays"),
-                  "The network that to_arrays described; ValueError on a missing or misshapen entry.")
+      .def_static(
+          "from_arrays", &FromArrays, py::arg("arrays"),
+          "The network that to_arrays described; ValueError on a missing or misshapen entry.")
       .def("__repr__", [](const Mlp& net) {
         std::string names;
-        for (Activation a : net.activations()) names += (names.empty() ? "" : ", ") + std::string(ActivationName(a));
+        for (Activation a : net.activations())
+          names += (names.empty() ? "" : ", ") + std::string(ActivationName(a));
         return "Mlp(" + Topology(net) + ", [" + names + "])";
       });
 }

@@ -74,9 +74,10 @@ void BindSkeleton(py::module_& m) {
          const DoubleArg& finger_angles, const DoubleArg& thumb_angles,
          const std::optional<HandModel>& hand) {
         const HandModel model = HandOrAdult(hand);
-        const std::vector<HandPose> poses = PosesOf(
-            Doubles(wrist_position, "wrist_position"), Doubles(wrist_orientation, "wrist_orientation"),
-            Doubles(finger_angles, "finger_angles"), Doubles(thumb_angles, "thumb_angles"));
+        const std::vector<HandPose> poses =
+            PosesOf(Doubles(wrist_position, "wrist_position"),
+                    Doubles(wrist_orientation, "wrist_orientation"),
+                    Doubles(finger_angles, "finger_angles"), Doubles(thumb_angles, "thumb_angles"));
         SkeletonFrames frames;
         {
           py::gil_scoped_release release;

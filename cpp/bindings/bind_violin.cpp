@@ -35,7 +35,9 @@ void BindViolin(py::module_& m) {
       .def(py::init<>())
       .def_property(
           "nut_position_m", [](const PlayingPose& p) { return ToArray(p.nut_position_m); },
-          [](PlayingPose& p, const DoubleArg& v) { p.nut_position_m = ToVec3(v, "nut_position_m"); },
+          [](PlayingPose& p, const DoubleArg& v) {
+            p.nut_position_m = ToVec3(v, "nut_position_m");
+          },
           "Nut position in the world, (3,), metres.")
       .def_readwrite("yaw_rad", &PlayingPose::yaw_rad, "Scroll turned to the player's left.")
       .def_readwrite("elevation_rad", &PlayingPose::elevation_rad, "Scroll raised.")
@@ -72,63 +74,99 @@ void BindViolin(py::module_& m) {
       .def_readwrite("neck_depth_heel_m", &ViolinModel::neck_depth_heel_m)
       .def_readwrite("fingerboard_end_margin_m", &ViolinModel::fingerboard_end_margin_m)
       .def_readwrite("pose", &ViolinModel::pose)
-      .def("validate", &ViolinModel::Validate, "Raise ValueError naming the first unphysical field.")
-      .def("stop_distance", [](const ViolinModel& v, double n) { return StopDistance(Valid(v), RequireFinite(n, "semitones")); },
-           py::arg("semitones"), "Distance from the nut of the stop n semitones up: L(1 - 2^(-n/12)).")
-      .def("semitones_at", [](const ViolinModel& v, double x) { return SemitonesAt(Valid(v), RequireFinite(x, "x_m")); },
-           py::arg("x_m"), "Fractional semitones of the stop at x metres from the nut.")
-      .def_property_readonly("highest_semitone", [](const ViolinModel& v) { return HighestSemitone(Valid(v)); },
-                             "Highest semitone count still on the fingerboard.")
-      .def("stop_point", [](const ViolinModel& v, int s, int n) { return StopPointOf(Valid(v), s, n); },
-           py::arg("string"), py::arg("semitones"),
-           "The stop of `string` (0 G .. 3 E) at `semitones`; IndexError outside the fingerboard.")
-      .def("placements",
-           [](const ViolinModel& v, int pitch) {
-             std::vector<std::pair<int, int>> out;
-             for (const StringPlacement& p : PlacementsOf(Valid(v), pitch)) out.emplace_back(p.string, p.semitones);
-             return out;
-           },
-           py::arg("pitch_midi"),
-           "Every (string, semitones) that sounds the MIDI pitch, lowest string first; [] if none.")
-      .def("string_point", [](const ViolinModel& v, int s, double x) {
-             return ToArray(StringPoint(Valid(v), s, RequireFinite(x, "x_m")));
-           },
-           py::arg("string"), py::arg("x_m"), "Centre of the unpressed string at x, (3,), metres.")
-      .def("string_direction", [](const ViolinModel& v, int s) { return ToArray(StringDirection(Valid(v), s)); },
-           py::arg("string"), "Unit direction of the string from nut to bridge, (3,).")
-      .def("fingerboard_width", [](const ViolinModel& v, double x) { return FingerboardWidth(Valid(v), RequireFinite(x, "x_m")); },
-           py::arg("x_m"), "Fingerboard width in metres at x metres from the nut.")
-      .def("fingerboard_surface_height",
-           [](const ViolinModel& v, double y) {
-             return FingerboardSurfaceHeight(Valid(v), RequireFinite(y, "y_m"));
-           }, py::arg("y_m"),
-           "Height z in metres of the fingerboard's top surface at lateral position y (crown z = 0).")
-      .def("fingerboard_normal", [](const ViolinModel& v, double y) {
-             return ToArray(FingerboardNormal(Valid(v), RequireFinite(y, "y_m")));
-           },
-           py::arg("y_m"), "Unit fingerboard normal at lateral position y, (3,).")
-      .def("signed_distance",
-           [](const ViolinModel& v, const DoubleArg& points) {
-             Valid(v);
-             return MapPoints(points, "points", [&](const glm::dvec3& p) { return SignedDistanceToInstrument(v, p); });
-           },
-           py::arg("points"),
-           "Signed distance (N,) in metres from points (N, 3) to fingerboard and neck; negative inside.")
-      .def("height_above_string",
-           [](const ViolinModel& v, int s, const DoubleArg& points) {
-             Valid(v);
-             return MapPoints(points, "points", [&](const glm::dvec3& p) { return HeightAboveString(v, s, p); });
-           },
-           py::arg("string"), py::arg("points"),
-           "Height (N,) in metres of points (N, 3) above the surface of the unpressed string.")
-      .def("neck_surface_point",
-           [](const ViolinModel& v, double x, double a) {
-             return ToArray(NeckSurfacePoint(Valid(v), RequireFinite(x, "x_m"), RequireFinite(a, "angle_rad")));
-           },
-           py::arg("x_m"), py::arg("angle_rad"),
-           "Point (3,) on the neck at x; angle 0 G-side edge, pi/2 bottom, pi E-side edge.")
-      .def("violin_to_world", [](const ViolinModel& v) { return ToArray(ViolinToWorld(Valid(v))); },
-           "Rigid transform (4, 4) from the violin frame to the world (Y up), column vectors.");
+      .def("validate", &ViolinModel::Validate,
+           "Raise ValueError naming the first unphysical field.")
+      .def(
+          "stop_distance",
+          [](const ViolinModel& v, double n) {
+            return StopDistance(Valid(v), RequireFinite(n, "semitones"));
+          },
+          py::arg("semitones"),
+          "Distance from the nut of the stop n semitones up: L(1 - 2^(-n/12)).")
+      .def(
+          "semitones_at",
+          [](const ViolinModel& v, double x) {
+            return SemitonesAt(Valid(v), RequireFinite(x, "x_m"));
+          },
+          py::arg("x_m"), "Fractional semitones of the stop at x metres from the nut.")
+      .def_property_readonly(
+          "highest_semitone", [](const ViolinModel& v) { return HighestSemitone(Valid(v)); },
+          "Highest semitone count still on the fingerboard.")
+      .def(
+          "stop_point",
+          [](const ViolinModel& v, int s, int n) { return StopPointOf(Valid(v), s, n); },
+          py::arg("string"), py::arg("semitones"),
+          "The stop of `string` (0 G .. 3 E) at `semitones`; IndexError outside the fingerboard.")
+      .def(
+          "placements",
+          [](const ViolinModel& v, int pitch) {
+            std::vector<std::pair<int, int>> out;
+            for (const StringPlacement& p : PlacementsOf(Valid(v), pitch))
+              out.emplace_back(p.string, p.semitones);
+            return out;
+          },
+          py::arg("pitch_midi"),
+          "Every (string, semitones) that sounds the MIDI pitch, lowest string first; [] if none.")
+      .def(
+          "string_point",
+          [](const ViolinModel& v, int s, double x) {
+            return ToArray(StringPoint(Valid(v), s, RequireFinite(x, "x_m")));
+          },
+          py::arg("string"), py::arg("x_m"), "Centre of the unpressed string at x, (3,), metres.")
+      .def(
+          "string_direction",
+          [](const ViolinModel& v, int s) { return ToArray(StringDirection(Valid(v), s)); },
+          py::arg("string"), "Unit direction of the string from nut to bridge, (3,).")
+      .def(
+          "fingerboard_width",
+          [](const ViolinModel& v, double x) {
+            return FingerboardWidth(Valid(v), RequireFinite(x, "x_m"));
+          },
+          py::arg("x_m"), "Fingerboard width in metres at x metres from the nut.")
+      .def(
+          "fingerboard_surface_height",
+          [](const ViolinModel& v, double y) {
+            return FingerboardSurfaceHeight(Valid(v), RequireFinite(y, "y_m"));
+          },
+          py::arg("y_m"),
+          "Height z in metres of the fingerboard's top surface at lateral position y (crown z = "
+          "0).")
+      .def(
+          "fingerboard_normal",
+          [](const ViolinModel& v, double y) {
+            return ToArray(FingerboardNormal(Valid(v), RequireFinite(y, "y_m")));
+          },
+          py::arg("y_m"), "Unit fingerboard normal at lateral position y, (3,).")
+      .def(
+          "signed_distance",
+          [](const ViolinModel& v, const DoubleArg& points) {
+            Valid(v);
+            return MapPoints(points, "points",
+                             [&](const glm::dvec3& p) { return SignedDistanceToInstrument(v, p); });
+          },
+          py::arg("points"),
+          "Signed distance (N,) in metres from points (N, 3) to fingerboard and neck; negative "
+          "inside.")
+      .def(
+          "height_above_string",
+          [](const ViolinModel& v, int s, const DoubleArg& points) {
+            Valid(v);
+            return MapPoints(points, "points",
+                             [&](const glm::dvec3& p) { return HeightAboveString(v, s, p); });
+          },
+          py::arg("string"), py::arg("points"),
+          "Height (N,) in metres of points (N, 3) above the surface of the unpressed string.")
+      .def(
+          "neck_surface_point",
+          [](const ViolinModel& v, double x, double a) {
+            return ToArray(
+                NeckSurfacePoint(Valid(v), RequireFinite(x, "x_m"), RequireFinite(a, "angle_rad")));
+          },
+          py::arg("x_m"), py::arg("angle_rad"),
+          "Point (3,) on the neck at x; angle 0 G-side edge, pi/2 bottom, pi E-side edge.")
+      .def(
+          "violin_to_world", [](const ViolinModel& v) { return ToArray(ViolinToWorld(Valid(v))); },
+          "Rigid transform (4, 4) from the violin frame to the world (Y up), column vectors.");
 }
 
 }  // namespace violinhand::bindings

@@ -306,8 +306,7 @@ Mlp::Mlp(std::vector<int> layer_sizes, std::vector<Activation> activations, std:
   }
   std::int64_t parameter_total = 0;
   for (int l = 0; l + 1 < static_cast<int>(layer_sizes_.size()); ++l) {
-    parameter_total +=
-        std::int64_t{layer_sizes_[l + 1]} * (std::int64_t{layer_sizes_[l]} + 1);
+    parameter_total += std::int64_t{layer_sizes_[l + 1]} * (std::int64_t{layer_sizes_[l]} + 1);
     if (parameter_total > kMaxParameterCount) {
       throw std::invalid_argument("layer_sizes give more than " +
                                   std::to_string(kMaxParameterCount) + " parameters");

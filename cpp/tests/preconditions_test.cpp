@@ -1,12 +1,12 @@
 // Preconditions that Python can reach: each one throws std::invalid_argument or
 // std::out_of_range (ValueError, IndexError) with a message naming what is wrong, rather than
 // returning NaN, reading out of bounds or overflowing.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "violinhand/hand.hpp"
 #include "violinhand/mlp.hpp"
@@ -81,12 +81,12 @@ TEST(Preconditions, AdultSizeFactorIsBounded) {
 
 TEST(Preconditions, MlpParameterCountIsBoundedBeforeAnyAllocation) {
   // 50,000 x 50,000 weights overflow an int; the check comes first, in 64 bits.
+  ExpectThrowNaming<std::invalid_argument>([] { Mlp({50000, 50000}, {Activation::kLinear}); },
+                                           "parameters");
   ExpectThrowNaming<std::invalid_argument>(
-      [] { Mlp({50000, 50000}, {Activation::kLinear}); }, "parameters");
-  ExpectThrowNaming<std::invalid_argument>(
-      [] { Mlp({1 << 20, 1 << 20, 1}, {Activation::kTanh, Activation::kLinear}); },
-      "parameters");
-  EXPECT_NO_THROW(Mlp({16, 64, 64, 6}, {Activation::kTanh, Activation::kTanh, Activation::kLinear}));
+      [] { Mlp({1 << 20, 1 << 20, 1}, {Activation::kTanh, Activation::kLinear}); }, "parameters");
+  EXPECT_NO_THROW(
+      Mlp({16, 64, 64, 6}, {Activation::kTanh, Activation::kTanh, Activation::kLinear}));
 }
 
 }  // namespace
