@@ -42,6 +42,7 @@ class ArrayCall:
     arrays: dict[str, np.ndarray]
     ints: tuple[str, ...] = ()
     optional: tuple[str, ...] = ()  # None means "not given"
+    unbounded: tuple[str, ...] = ()  # infinities allowed (bounds)
     int32: bool = True  # integers cross into C++ as int (False: numpy int64 in Python)
 
     def __call__(self, **changes: Any) -> Any:
@@ -141,6 +142,38 @@ ARRAY_CALLS: dict[str, ArrayCall] = {
             "thumb_angles": np.zeros((2, 4)),
         },
     ),
+    "FingeringGraph": ArrayCall(
+        _core.FingeringGraph,
+        {
+            "pitch": np.array([67.0, 69.0, 71.0]),
+            "onset_s": np.array([0.0, 0.5, 1.0]),
+            "duration_s": np.array([0.5, 0.5, 1.0]),
+            "velocity": np.array([0.5, 0.5, 0.5]),
+            "chord": np.array([0.0, 1.0, 2.0]),
+            "string": np.array([-1.0, -1.0, 2.0]),
+            "finger": np.array([-1.0, -1.0, -1.0]),
+        },
+        ints=("pitch", "chord", "string", "finger"),
+    ),
+    "minimize_powell": ArrayCall(
+        lambda **kw: violinhand.minimize_powell(lambda x: float(x @ x), **kw),
+        {
+            "x0": np.array([0.3, -0.2]),
+            "lower": np.array([-1.0, -np.inf]),
+            "upper": np.array([1.0, 1.0]),
+            "scale": np.array([1.0, 2.0]),
+        },
+        optional=("lower", "upper", "scale"),
+        unbounded=("lower", "upper"),
+    ),
+    "WristLikeProblem": ArrayCall(
+        lambda previous_state: _core.WristLikeProblem(2, previous_state),
+        {"previous_state": _core.WristLikeProblem.rest_state()},
+        optional=("previous_state",),
+    ),
+    "WristLikeProblem.__call__": ArrayCall(
+        lambda x: _core.WristLikeProblem()(x), {"x": _core.WristLikeProblem.rest_state()}
+    ),
     "Score.from_notes": ArrayCall(
         Score.from_notes,
         {
@@ -227,8 +260,15 @@ def test_wrong_dtypes_are_value_errors_naming_the_argument(
         entry(**{argument: bad})
 
 
-@pytest.mark.parametrize(("name", "argument"), _arguments("float"))
-@pytest.mark.parametrize("value", [np.nan, np.inf, -np.inf])
+@pytest.mark.parametrize(
+    ("name", "argument", "value"),
+    [
+        pytest.param(*p.values, value, id=f"{p.id}-{value}")
+        for p in _arguments("float")
+        for value in (np.nan, np.inf, -np.inf)
+        if np.isnan(value) or p.values[1] not in ARRAY_CALLS[p.values[0]].unbounded
+    ],
+)
 def test_non_finite_values_are_value_errors_naming_the_argument(
     name: str, argument: str, value: float
 ) -> None:
@@ -500,6 +540,9 @@ def test_fps_zero_negative_nan_or_absurd(fps: Any, tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="fps"):
         preview.preview_video(fk_performance(fps=30.0), tmp_path / "clip.mp4", fps=fps)
     assert list(tmp_path.iterdir()) == []
+    if isinstance(fps, (int, float)) and not isinstance(fps, bool):  # a C++ double
+        with pytest.raises(ValueError, match="frames_per_second"):
+            _core.WristLikeProblem(1, None, fps)
 
 
 @pytest.mark.parametrize("change", ["nan", "decreasing"])

@@ -1,6 +1,5 @@
 #include <pybind11/stl.h>
 
-#include <cmath>
 #include <optional>
 #include <string>
 #include <tuple>
@@ -14,19 +13,10 @@ namespace violinhand::bindings {
 namespace {
 
 // A 1-D array of whole numbers (given as any numeric dtype), checked for shape and value.
-std::vector<int> WholeNumbers(const DoubleArray& array, const char* name, py::ssize_t size) {
+std::vector<int> WholeNumbers(const DoubleArg& arg, const char* name, py::ssize_t size) {
+  const IntArray array = Ints(IntArg{arg.value}, name);
   RequireShape(array, name, {size}, "(N,) like pitch");
-  RequireFinite(array, name);
-  std::vector<int> out(array.size());
-  const double* d = array.data();
-  for (py::ssize_t i = 0; i < array.size(); ++i) {
-    if (d[i] != std::floor(d[i]) || std::abs(d[i]) > 1e6) {
-      throw std::invalid_argument(std::string(name) + " must hold whole numbers, got " +
-                                  std::to_string(d[i]) + " at index " + std::to_string(i));
-    }
-    out[i] = static_cast<int>(d[i]);
-  }
-  return out;
+  return std::vector<int>(array.data(), array.data() + array.size());
 }
 
 std::vector<double> Values(const DoubleArray& array, const char* name, py::ssize_t size) {
@@ -52,20 +42,21 @@ DoubleArray ToDoubleArray(const std::array<double, N>& v) {
   return ToDoubleArray(std::vector<double>(v.begin(), v.end()));
 }
 
-FingeringGraph MakeGraph(const DoubleArray& pitch, const DoubleArray& onset_s,
-                         const DoubleArray& duration_s, const DoubleArray& velocity,
-                         const DoubleArray& chord, const DoubleArray& string,
-                         const DoubleArray& finger, const std::optional<HandModel>& hand,
+FingeringGraph MakeGraph(const DoubleArg& pitch, const DoubleArg& onset_s,
+                         const DoubleArg& duration_s, const DoubleArg& velocity,
+                         const DoubleArg& chord, const DoubleArg& string, const DoubleArg& finger,
+                         const std::optional<HandModel>& hand,
                          const std::optional<FingeringOptions>& options,
                          const std::optional<HandSpanOptions>& span_options,
                          const std::optional<ViolinModel>& violin,
                          const std::vector<std::tuple<int, int, int, int>>& forbidden) {
-  RequireShape(pitch, "pitch", {-1}, "(N,)");
-  const py::ssize_t n = pitch.size();
-  const std::vector<int> p = WholeNumbers(pitch, "pitch", n);
-  const std::vector<double> on = Values(onset_s, "onset_s", n);
-  const std::vector<double> dur = Values(duration_s, "duration_s", n);
-  const std::vector<double> vel = Values(velocity, "velocity", n);
+  const IntArray pitches = Ints(IntArg{pitch.value}, "pitch");
+  RequireShape(pitches, "pitch", {-1}, "(N,)");
+  const py::ssize_t n = pitches.size();
+  const std::vector<int> p(pitches.data(), pitches.data() + n);
+  const std::vector<double> on = Values(Doubles(onset_s, "onset_s"), "onset_s", n);
+  const std::vector<double> dur = Values(Doubles(duration_s, "duration_s"), "duration_s", n);
+  const std::vector<double> vel = Values(Doubles(velocity, "velocity"), "velocity", n);
   const std::vector<int> ch = WholeNumbers(chord, "chord", n);
   const std::vector<int> st = WholeNumbers(string, "string", n);
   const std::vector<int> fi = WholeNumbers(finger, "finger", n);

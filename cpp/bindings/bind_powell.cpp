@@ -33,20 +33,22 @@ DoubleArray ToArray(const Eigen::VectorXd& v) {
 }
 
 // Reads an optional (n,) argument; empty when None.
-Eigen::VectorXd OptionalVector(const std::optional<DoubleArray>& array, const char* name,
+Eigen::VectorXd OptionalVector(const std::optional<DoubleArg>& arg, const char* name,
                                py::ssize_t n) {
-  if (!array) return Eigen::VectorXd();
+  if (!arg) return Eigen::VectorXd();
+  const DoubleArray array = Doubles(*arg, name);
   const std::string expected = "(" + std::to_string(n) + ",), like x0";
-  RequireShape(*array, name, {n}, expected.c_str());
-  return ToVector(*array);
+  RequireShape(array, name, {n}, expected.c_str());
+  return ToVector(array);
 }
 
-PowellResult MinimizePowellPy(const py::object& fun, const DoubleArray& x0,
-                              const std::optional<DoubleArray>& lower,
-                              const std::optional<DoubleArray>& upper, double initial_step,
-                              const std::optional<DoubleArray>& scale, double ftol,
+PowellResult MinimizePowellPy(const py::object& fun, const DoubleArg& x0_arg,
+                              const std::optional<DoubleArg>& lower,
+                              const std::optional<DoubleArg>& upper, double initial_step,
+                              const std::optional<DoubleArg>& scale, double ftol,
                               double ftol_absolute, double xtol, double line_tolerance,
                               int max_iterations, int max_evaluations) {
+  const DoubleArray x0 = Doubles(x0_arg, "x0");
   RequireShape(x0, "x0", {-1}, "(n,)");
   RequireFinite(x0, "x0");
   const py::ssize_t n = x0.shape(0);
@@ -141,13 +143,14 @@ void BindPowell(py::module_& m) {
   py::class_<WristLikeProblem>(m, "WristLikeProblem",
                                "A stand-in for the wrist objective with its shape: x (6,) = "
                                "wrist position (m) and rotation vector (rad), violin frame.")
-      .def(py::init([](int frame, const std::optional<DoubleArray>& previous_state,
+      .def(py::init([](int frame, const std::optional<DoubleArg>& previous_state_arg,
                        double frames_per_second) {
              WristLikeProblem::State previous = WristLikeProblem::RestState();
-             if (previous_state) {
-               RequireShape(*previous_state, "previous_state", {WristLikeProblem::kSize}, "(6,)");
-               RequireFinite(*previous_state, "previous_state");
-               previous = Eigen::Map<const WristLikeProblem::State>(previous_state->data());
+             if (previous_state_arg) {
+               const DoubleArray previous_state = Doubles(*previous_state_arg, "previous_state");
+               RequireShape(previous_state, "previous_state", {WristLikeProblem::kSize}, "(6,)");
+               RequireFinite(previous_state, "previous_state");
+               previous = Eigen::Map<const WristLikeProblem::State>(previous_state.data());
              }
              return WristLikeProblem(frame, previous, frames_per_second);
            }),
@@ -157,8 +160,10 @@ void BindPowell(py::module_& m) {
            "the rest state (frame 0's optimum).")
       .def(
           "__call__",
-          [](const WristLikeProblem& problem, const DoubleArray& x) {
+          [](const WristLikeProblem& problem, const DoubleArg& x_arg) {
+            const DoubleArray x = Doubles(x_arg, "x");
             RequireShape(x, "x", {WristLikeProblem::kSize}, "(6,)");
+            RequireFinite(x, "x");
             return problem(x.data());
           },
           py::arg("x"), "The objective at x (6,).")

@@ -26,8 +26,10 @@ WristLikeProblem::State WristLikeProblem::Scale() {
 WristLikeProblem::WristLikeProblem(int frame, const State& previous_state, double frames_per_second)
     : previous_state_(previous_state), cone_cos_(std::cos(wrist_like::kConeHalfAngleRad)) {
   if (frame < 0) throw std::invalid_argument("frame must be >= 0, got " + std::to_string(frame));
-  if (!(frames_per_second > 0)) {
-    throw std::invalid_argument("frames_per_second must be positive, got " +
+  // Frame rates above 1000 are a mistake, not an animation (the synthesis refuses them too).
+  constexpr double kMaxFramesPerSecond = 1000.0;
+  if (!(frames_per_second > 0 && frames_per_second <= kMaxFramesPerSecond)) {
+    throw std::invalid_argument("frames_per_second must lie in (0, 1000], got " +
                                 std::to_string(frames_per_second));
   }
   const State rest = RestState();

@@ -31,8 +31,9 @@ class WristLikeProblem {
   static constexpr int kSize = 6;
   using State = Eigen::Matrix<double, kSize, 1>;
 
-  /// The problem of frame `frame` (>= 0) at `frames_per_second`, whose movement term is
-  /// measured from `previous_state` (the previous frame's solution; RestState() for frame 1).
+  /// The problem of frame `frame` (>= 0) at `frames_per_second` (0, 1000], whose movement
+  /// term is measured from `previous_state` (the previous frame's solution; RestState() for
+  /// frame 1). std::invalid_argument otherwise.
   WristLikeProblem(int frame, const State& previous_state, double frames_per_second = 60.0);
 
   /// Frame 0's optimum: wrist 7 cm above the fingerboard, hand turned by about 20 degrees.
