@@ -50,6 +50,7 @@ __all__ = [
     "DEFAULT_TOP_PITCH",
     "GRACE_NOTE_BEATS",
     "MAX_TEMPO_QPM",
+    "MAX_SCORE_S",
     "MIN_TEMPO_QPM",
     "STRING_NAMES",
     "SVG_PAGE_HEIGHT",
@@ -81,6 +82,9 @@ STRING_NAMES = ("G", "D", "A", "E")
 SVG_PAGE_HEIGHT = 60000
 # Most notes a violinist stops at once: one per string.
 MAX_CHORD_NOTES = 4
+# Longest a part may last, seconds: a day. The longest works ever performed last hours; a
+# note that ends later comes from a corrupt duration or onset in the file.
+MAX_SCORE_S = 24 * 3600.0
 
 # Onsets closer than this (beats) are simultaneous: offsets in a score are exact fractions,
 # but durations given as floats (1/3 of a beat) do not add up exactly.
@@ -331,7 +335,8 @@ def load_score(
             range (dropping any fingering printed on them) instead of raising.
         grace_beats: length of a grace note in quarter-note beats. Grace notes sound before
             their main note and take their time from the notes leading to it (or from the
-            main note when nothing comes before it); several share the time available.
+            main note when nothing comes before it); several share the time available. A
+            note written with no duration counts as a grace note.
 
     Returns:
         The part as a Score, with the strings and fingers the score prints (music21
@@ -355,7 +360,7 @@ def load_score(
     name = _part_name(chosen)
     where = f"part {name!r} of {label}" if name else label
 
-    notes = _notes_of(chosen, grace_beats)
+    notes = _notes_of(chosen, grace_beats, where)
     if not notes:
         raise ValueError(f"{where} has no notes")
     heads = [tied.soundings[0] for tied in notes]
@@ -408,6 +413,13 @@ def _checked_score(cls: type[Score], places: list[str], top_pitch: int, **fields
     _check_chords(pitch, chords, places)
     _check_marks(pitch, fields["string"], fields["finger"], places)
     onset_s, duration_s = _seconds(onset, duration, fields["tempo_onset"], fields["tempo_qpm"])
+    ends = onset_s + duration_s
+    if not np.max(ends) <= MAX_SCORE_S:  # NaN too
+        i = int(np.argmax(np.where(np.isfinite(ends), ends, np.inf)))
+        raise ValueError(
+            f"{places[i]} ends {ends[i]:.3g} s after the start, more than {MAX_SCORE_S:g} s:"
+            f" its onset ({onset[i]:g} beats) or duration ({duration[i]:g} beats) is corrupt"
+        )
     return cls(chord=chords, onset_s=onset_s, duration_s=duration_s, **fields)
 
 
@@ -547,9 +559,9 @@ class _Note:
         return self.soundings[0]
 
 
-def _notes_of(part: stream.Stream, grace_beats: float) -> list[_Note]:
+def _notes_of(part: stream.Stream, grace_beats: float, where: str) -> list[_Note]:
     """The part's notes in Score order: by onset, then from low to high."""
-    soundings = _soundings_of(part)
+    soundings = _soundings_of(part, where)
     soundings.sort(key=lambda s: (s.onset, not s.grace, s.order))
     notes = _merge_ties(soundings)
     _place_grace_notes(notes, grace_beats)
@@ -557,7 +569,7 @@ def _notes_of(part: stream.Stream, grace_beats: float) -> list[_Note]:
     return notes
 
 
-def _soundings_of(part: stream.Stream) -> list[_Sounding]:
+def _soundings_of(part: stream.Stream, where: str) -> list[_Sounding]:
     out: list[_Sounding] = []
     sounding = (note.Note, chord.Chord)
     measures = _with_offsets(part, stream.Measure, descend=False)
@@ -568,7 +580,8 @@ def _soundings_of(part: stream.Stream) -> list[_Sounding]:
             beat_beats = float(signature.beatDuration.quarterLength)
             for element, offset in _printed(_with_offsets(m, sounding)):
                 beat = 1 + float(offset + m.paddingLeft) / beat_beats
-                _add_soundings(out, element, float(measure_onset + offset), int(m.number), beat)
+                onset = float(measure_onset + offset)
+                _add_soundings(out, element, onset, int(m.number), beat, where)
         return out
     signature = part.recurse().getElementsByClass(meter.TimeSignature).first()
     signature = signature or meter.TimeSignature("4/4")
@@ -580,7 +593,7 @@ def _soundings_of(part: stream.Stream) -> list[_Sounding]:
         float(signature.beatDuration.quarterLength),
     )
     for (element, _), onset, number, beat in zip(found, onsets, numbers, beats, strict=True):
-        _add_soundings(out, element, float(onset), int(number), float(beat))
+        _add_soundings(out, element, float(onset), int(number), float(beat), where)
     return out
 
 
@@ -607,8 +620,14 @@ def _printed(found: list[tuple[Any, Any]]) -> list[tuple[Any, Any]]:
 
 
 def _add_soundings(
-    out: list[_Sounding], element: Any, onset: float, measure: int, beat: float
+    out: list[_Sounding], element: Any, onset: float, measure: int, beat: float, where: str
 ) -> None:
+    length = float(element.duration.quarterLength)
+    if not length >= 0:  # NaN too
+        raise ValueError(
+            f"{where}, measure {measure}, beat {_beat_text(beat)}: a note has a negative"
+            f" duration ({length:g} beats)"
+        )
     members = _members(element)
     for index, member in enumerate(members):
         out.append(
@@ -617,8 +636,10 @@ def _add_soundings(
                 member=index,
                 pitch=member.pitch,
                 onset=onset,
-                duration=float(element.duration.quarterLength),
-                grace=bool(element.duration.isGrace),
+                duration=length,
+                # A note written with no duration and no grace mark (scanned scores have
+                # them) is timed like the grace note it reads as.
+                grace=bool(element.duration.isGrace) or length == 0,
                 tie=member.tie.type if member.tie is not None else None,
                 measure=measure,
                 beat=beat,
