@@ -1,0 +1,157 @@
+"""Property-based tests (hypothesis): the score loader never crashes or hangs on random
+bytes and random mutations of valid MusicXML; it answers with a valid Score or one of its
+documented errors (ValueError, FileNotFoundError)."""
+
+from __future__ import annotations
+
+import contextlib
+import re
+import signal
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import violinhand
+from violinhand.score import DEFAULT_TOP_PITCH, MAX_TEMPO_QPM, MIN_TEMPO_QPM, Score
+
+ROOT = Path(__file__).resolve().parent.parent
+SEEDS = [
+    ROOT / "examples" / "g_major_broken_octaves.musicxml",
+    ROOT / "examples" / "g_major_broken_thirds.musicxml",
+]
+SEED_BYTES = [path.read_bytes() for path in SEEDS]
+SUFFIXES = [".musicxml", ".xml", ".mxl", ".mid", ".abc"]
+# The loader's documented errors.
+DOCUMENTED = (ValueError, FileNotFoundError)
+# Longest a single load may take before it counts as a hang: the seed scores load in well
+# under a second; a mutated one that takes a hundred times longer is stuck.
+HANG_S = 30
+
+
+class Hang(Exception):
+    """A load that did not finish within HANG_S."""
+
+
+@contextlib.contextmanager
+def bounded_time(seconds: int) -> Iterator[None]:
+    def stop(signum: int, frame: object) -> None:
+        raise Hang(f"load_score did not finish within {seconds} s")
+
+    previous = signal.signal(signal.SIGALRM, stop)
+    signal.alarm(seconds)
+    try:
+        yield
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def check_score(score: Score) -> None:
+    """The invariants every Score the loader returns must hold."""
+    n = len(score)
+    assert n > 0
+    for name in ("pitch", "onset", "duration", "onset_s", "duration_s", "velocity", "beat"):
+        values = getattr(score, name)
+        assert values.shape == (n,), name
+        assert np.all(np.isfinite(values)), name
+    assert np.all(score.duration > 0) and np.all(score.duration_s > 0)
+    assert np.all(np.diff(score.onset) >= 0) and np.all(np.diff(score.onset_s) >= 0)
+    assert np.all((score.pitch >= 55) & (score.pitch <= DEFAULT_TOP_PITCH))
+    assert np.all((score.velocity >= 0) & (score.velocity <= 1))
+    assert np.all((score.tempo_qpm >= MIN_TEMPO_QPM) & (score.tempo_qpm <= MAX_TEMPO_QPM))
+    assert np.all((score.string >= -1) & (score.string <= 3))
+    assert np.all((score.finger >= -1) & (score.finger <= 4))
+
+
+def load_or_refuse(path: Path) -> None:
+    """load_score gives a valid Score or a documented error, in bounded time."""
+    with bounded_time(HANG_S):
+        try:
+            score = violinhand.load_score(path)
+        except DOCUMENTED as error:
+            assert str(error), "an error must say what is wrong"
+            return
+    check_score(score)
+
+
+@settings(max_examples=60)
+@given(data=st.binary(max_size=4096), suffix=st.sampled_from(SUFFIXES))
+def test_random_bytes_are_refused_or_read(tmp_path_factory, data: bytes, suffix: str) -> None:
+    path = tmp_path_factory.mktemp("bytes") / f"random{suffix}"
+    path.write_bytes(data)
+    load_or_refuse(path)
+
+
+@st.composite
+def byte_mutations(draw: st.DrawFn) -> bytes:
+    """A seed score with a few bytes deleted, replaced, inserted or a span duplicated."""
+    data = bytearray(draw(st.sampled_from(SEED_BYTES)))
+    for _ in range(draw(st.integers(1, 4))):
+        start = draw(st.integers(0, len(data) - 1))
+        length = draw(st.integers(1, 64))
+        kind = draw(st.sampled_from(["delete", "replace", "insert", "duplicate", "truncate"]))
+        if kind == "delete":
+            del data[start : start + length]
+        elif kind == "replace":
+            data[start : start + length] = draw(st.binary(min_size=length, max_size=length))
+        elif kind == "insert":
+            data[start:start] = draw(st.binary(min_size=1, max_size=length))
+        elif kind == "duplicate":
+            data[start:start] = data[start : start + length]
+        else:
+            del data[start:]
+        if not data:
+            break
+    return bytes(data)
+
+
+@settings(max_examples=60)
+@given(data=byte_mutations())
+def test_byte_mutations_of_musicxml_are_refused_or_read(tmp_path_factory, data: bytes) -> None:
+    path = tmp_path_factory.mktemp("mutated") / "mutated.musicxml"
+    path.write_bytes(data)
+    load_or_refuse(path)
+
+
+# Element values worth breaking: durations, divisions, pitches, meters, tempi, ties, voices.
+NUMERIC_ELEMENT = re.compile(
+    rb"<(duration|divisions|octave|alter|beats|beat-type|per-minute|fifths|voice|staff|"
+    rb"fret|string|fingering|backup|forward|tempo)>([^<]*)</\1>"
+)
+VALUES = st.one_of(
+    st.integers(-(2**40), 2**40).map(lambda v: str(v).encode()),
+    st.sampled_from([b"0", b"-1", b"1e308", b"nan", b"inf", b"", b"x", b"0.0001", b"99999"]),
+    st.floats(allow_nan=True, allow_infinity=True).map(lambda v: repr(v).encode()),
+)
+STEPS = st.sampled_from([b"A", b"B", b"C", b"D", b"E", b"F", b"G", b"H", b"", b"c"])
+
+
+@st.composite
+def value_mutations(draw: st.DrawFn) -> bytes:
+    """A seed score with the text of some numeric elements and pitch steps replaced."""
+    data = draw(st.sampled_from(SEED_BYTES))
+    numeric = list(NUMERIC_ELEMENT.finditer(data))
+    steps = list(re.finditer(rb"<step>([^<]*)</step>", data))
+    edits = []
+    for _ in range(draw(st.integers(1, 6))):
+        if steps and draw(st.booleans()):
+            match = draw(st.sampled_from(steps))
+            edits.append((match.start(1), match.end(1), draw(STEPS)))
+        else:
+            match = draw(st.sampled_from(numeric))
+            edits.append((match.start(2), match.end(2), draw(VALUES)))
+    out = bytearray(data)
+    for start, end, value in sorted(set(edits), reverse=True):
+        out[start:end] = value
+    return bytes(out)
+
+
+@settings(max_examples=80)
+@given(data=value_mutations())
+def test_value_mutations_of_musicxml_are_refused_or_read(tmp_path_factory, data: bytes) -> None:
+    path = tmp_path_factory.mktemp("values") / "values.musicxml"
+    path.write_bytes(data)
+    load_or_refuse(path)
