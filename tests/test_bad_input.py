@@ -61,6 +61,17 @@ XY = {"x": np.linspace(-1, 1, 12).reshape(4, 3), "y": np.linspace(0, 1, 8).resha
 HAND = violinhand.Hand.adult()
 PAD = HAND.forward_kinematics(np.zeros(3), IDENTITY, HAND.relaxed_angles()).pad_points
 
+SOLVER = violinhand.FrameSolver()
+_STOP = violinhand.Violin().stop_point(2, 4)
+TARGETS = {
+    "state": np.array([0, 3, 0, 0]),
+    "pad_constrained": np.array([False, True, False, False]),
+    "target": np.array([np.zeros(3), _STOP.pad_target, np.zeros(3), np.zeros(3)]),
+    "string": np.array([-1, 2, -1, -1]),
+    "hand_position_x_m": violinhand.Violin().stop_distance(2),
+}
+REST = SOLVER.rest_pose(TARGETS["hand_position_x_m"])
+
 ARRAY_CALLS: dict[str, ArrayCall] = {
     "Violin.signed_distance": ArrayCall(
         lambda points: violinhand.Violin().signed_distance(points),
@@ -173,6 +184,32 @@ ARRAY_CALLS: dict[str, ArrayCall] = {
     ),
     "WristLikeProblem.__call__": ArrayCall(
         lambda x: _core.WristLikeProblem()(x), {"x": _core.WristLikeProblem.rest_state()}
+    ),
+    "FrameSolver.solve": ArrayCall(
+        lambda wrist_position, wrist_orientation, angles, **targets: (
+            SOLVER.solve(
+                {**TARGETS, **targets},
+                {
+                    "wrist_position": wrist_position,
+                    "wrist_orientation": wrist_orientation,
+                    "angles": angles,
+                },
+                1.0 / 60.0,
+            ).pad_points
+        ),
+        {
+            **{k: v for k, v in TARGETS.items() if k in ("state", "target", "string")},
+            **{k: v for k, v in REST.items()},
+        },
+        ints=("state", "string"),
+    ),
+    "WristObjective": ArrayCall(
+        lambda parameters: SOLVER.objective(TARGETS, REST, 1.0 / 60.0)(parameters),
+        {"parameters": np.zeros(6)},
+    ),
+    "WristObjective.terms": ArrayCall(
+        lambda parameters: SOLVER.objective(TARGETS, REST, 1.0 / 60.0).terms(parameters),
+        {"parameters": np.zeros(6)},
     ),
     "Score.from_notes": ArrayCall(
         Score.from_notes,

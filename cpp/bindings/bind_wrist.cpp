@@ -19,27 +19,61 @@ py::object Item(const py::dict& d, const char* dict_name, const char* key) {
   return d[key];
 }
 
-DoubleArray Doubles(const py::dict& d, const char* dict_name, const char* key,
-                    const std::vector<py::ssize_t>& shape, const char* shape_text) {
-  DoubleArray a = py::cast<DoubleArray>(Item(d, dict_name, key));
+// Entries of a dict argument, by key: arrays with their dtype, shape and finiteness checked,
+// flags as bools (or 0/1), numbers finite.
+DoubleArray DictDoubles(const py::dict& d, const char* dict_name, const char* key,
+                        const std::vector<py::ssize_t>& shape, const char* shape_text) {
+  DoubleArray a = Doubles(DoubleArg{Item(d, dict_name, key)}, key);
   RequireShape(a, key, shape, shape_text);
   RequireFinite(a, key);
   return a;
+}
+
+IntArray DictInts(const py::dict& d, const char* dict_name, const char* key,
+                  const std::vector<py::ssize_t>& shape, const char* shape_text) {
+  IntArray a = Ints(IntArg{Item(d, dict_name, key)}, key);
+  RequireShape(a, key, shape, shape_text);
+  return a;
+}
+
+std::vector<bool> DictFlags(const py::dict& d, const char* dict_name, const char* key,
+                            py::ssize_t size, const char* shape_text) {
+  const py::object item = Item(d, dict_name, key);
+  const py::array array = py::array::ensure(item);
+  // Bools as they are; anything else must be whole numbers 0 or 1.
+  const IntArray values =
+      array && array.dtype().kind() == 'b' ? IntArray::ensure(array) : Ints(IntArg{item}, key);
+  RequireShape(values, key, {size}, shape_text);
+  std::vector<bool> flags(size);
+  for (py::ssize_t i = 0; i < size; ++i) {
+    const int v = values.at(i);
+    if (v != 0 && v != 1) {
+      throw std::invalid_argument(std::string(key) + " must hold booleans, got " +
+                                  std::to_string(v) + " at index " + std::to_string(i));
+    }
+    flags[i] = v == 1;
+  }
+  return flags;
+}
+
+double DictNumber(const py::dict& d, const char* dict_name, const char* key) {
+  const py::object item = Item(d, dict_name, key);
+  if (!py::isinstance<py::float_>(item) && !py::isinstance<py::int_>(item)) {
+    throw std::invalid_argument(std::string(key) + " must be a number, got " +
+                                std::string(py::str(py::type::of(item).attr("__name__"))));
+  }
+  return RequireFinite(item.cast<double>(), key);
 }
 
 // targets: state (4,) int 0..5, pad_constrained (4,) bool, target (4, 3) metres (violin
 // frame), string (4,) int (-1 none), hand_position_x_m float, optional time_s float.
 FrameTargets ToTargets(const py::dict& d) {
   FrameTargets t;
-  const IntArray state = py::cast<IntArray>(Item(d, "targets", "state"));
-  RequireShape(state, "state", {kFingerCount}, "(4,)");
-  const IntArray string = py::cast<IntArray>(Item(d, "targets", "string"));
-  RequireShape(string, "string", {kFingerCount}, "(4,)");
-  const auto constrained =
-      py::cast<py::array_t<bool, py::array::c_style | py::array::forcecast>>(
-          Item(d, "targets", "pad_constrained"));
-  RequireShape(constrained, "pad_constrained", {kFingerCount}, "(4,)");
-  const DoubleArray target = Doubles(d, "targets", "target", {kFingerCount, 3}, "(4, 3)");
+  const IntArray state = DictInts(d, "targets", "state", {kFingerCount}, "(4,)");
+  const IntArray string = DictInts(d, "targets", "string", {kFingerCount}, "(4,)");
+  const std::vector<bool> constrained =
+      DictFlags(d, "targets", "pad_constrained", kFingerCount, "(4,)");
+  const DoubleArray target = DictDoubles(d, "targets", "target", {kFingerCount, 3}, "(4, 3)");
   for (int f = 0; f < kFingerCount; ++f) {
     const int s = state.at(f);
     if (s < 0 || s >= kFingerStateCount) {
@@ -48,11 +82,11 @@ FrameTargets ToTargets(const py::dict& d) {
     }
     t.state[f] = static_cast<FingerState>(s);
     t.string[f] = string.at(f);
-    t.pad_constrained[f] = constrained.at(f);
+    t.pad_constrained[f] = constrained[f];
     t.target[f] = glm::dvec3(target.at(f, 0), target.at(f, 1), target.at(f, 2));
   }
-  t.hand_position_x_m = py::cast<double>(Item(d, "targets", "hand_position_x_m"));
-  if (d.contains("time_s")) t.time_s = py::cast<double>(d["time_s"]);
+  t.hand_position_x_m = DictNumber(d, "targets", "hand_position_x_m");
+  if (d.contains("time_s")) t.time_s = DictNumber(d, "targets", "time_s");
   return t;
 }
 
@@ -61,15 +95,16 @@ FrameTargets ToTargets(const py::dict& d) {
 // flexion 3).
 HandPose ToPose(const py::dict& d) {
   HandPose pose;
-  pose.wrist.position = ToVec3(Doubles(d, "pose", "wrist_position", {3}, "(3,)"), "wrist_position");
-  const DoubleArray q = Doubles(d, "pose", "wrist_orientation", {4}, "(4,)");
+  pose.wrist.position =
+      ToVec3(DictDoubles(d, "pose", "wrist_position", {3}, "(3,)"), "wrist_position");
+  const DoubleArray q = DictDoubles(d, "pose", "wrist_orientation", {4}, "(4,)");
   pose.wrist.orientation = glm::dquat(q.at(0), q.at(1), q.at(2), q.at(3));
   const double norm = glm::length(pose.wrist.orientation);
   if (!(norm > 0.5)) {
     throw std::invalid_argument("wrist_orientation must be a unit quaternion (w, x, y, z)");
   }
   pose.wrist.orientation /= norm;
-  const DoubleArray a = Doubles(d, "pose", "angles", {kDigitCount, kAnglesPerDigit}, "(5, 4)");
+  const DoubleArray a = DictDoubles(d, "pose", "angles", {kDigitCount, kAnglesPerDigit}, "(5, 4)");
   for (int i = 0; i < kDigitCount; ++i) {
     for (int k = 0; k < kAnglesPerDigit; ++k) pose.angles[i][k] = a.at(i, k);
   }
@@ -93,9 +128,10 @@ py::dict FromPose(const HandPose& pose) {
   return d;
 }
 
-WristParameters ToParameters(const DoubleArray& p) {
-  RequireShape(p, "parameters", {kWristParameterCount}, "(6,)");
-  RequireFinite(p, "parameters");
+WristParameters ToParameters(const DoubleArg& arg, const char* name) {
+  const DoubleArray p = Doubles(arg, name);
+  RequireShape(p, name, {kWristParameterCount}, "(6,)");
+  RequireFinite(p, name);
   WristParameters out;
   for (int i = 0; i < kWristParameterCount; ++i) out[i] = p.at(i);
   return out;
@@ -231,30 +267,35 @@ void BindWrist(py::module_& m) {
                              "G of one frame as a function of the wrist parameters (6,): "
                              "position (m, violin frame), rotation vector (rad) about the "
                              "reference playing orientation.")
-      .def("__call__",
-           [](WristObjective& o, const DoubleArray& p) { return o.Value(ToParameters(p)); },
-           py::arg("parameters"), "G at the parameters (6,).")
-      .def("terms",
-           [](WristObjective& o, const DoubleArray& p) {
-             return FromStdArray(o.Terms(ToParameters(p)));
-           },
-           py::arg("parameters"), "G's terms (7,) at the parameters (6,).")
+      .def(
+          "__call__",
+          [](WristObjective& o, const DoubleArg& p) {
+            return o.Value(ToParameters(p, "parameters"));
+          },
+          py::arg("parameters"), "G at the parameters (6,).")
+      .def(
+          "terms",
+          [](WristObjective& o, const DoubleArg& p) {
+            return FromStdArray(o.Terms(ToParameters(p, "parameters")));
+          },
+          py::arg("parameters"), "G's terms (7,) at the parameters (6,).")
       .def_property_readonly("start",
                              [](const WristObjective& o) { return FromParameters(o.start()); },
                              "The previous wrist's parameters (6,): the warm start.")
-      .def("minimize",
-           [](WristObjective& o, const DoubleArray& start) {
-             WristParameters p = ToParameters(start);
-             PowellSummary summary;
-             {
-               py::gil_scoped_release release;
-               summary = o.Minimize(p);
-             }
-             return py::make_tuple(FromParameters(p), FromSummary(summary));
-           },
-           py::arg("start"),
-           "Our Powell from `start` (6,): (parameters (6,), summary dict with initial_cost, "
-           "final_cost, iterations, evaluations, status).");
+      .def(
+          "minimize",
+          [](WristObjective& o, const DoubleArg& start) {
+            WristParameters p = ToParameters(start, "start");
+            PowellSummary summary;
+            {
+              py::gil_scoped_release release;
+              summary = o.Minimize(p);
+            }
+            return py::make_tuple(FromParameters(p), FromSummary(summary));
+          },
+          py::arg("start"),
+          "Our Powell from `start` (6,): (parameters (6,), summary dict with initial_cost, "
+          "final_cost, iterations, evaluations, status).");
 
   py::class_<FrameSolver>(m, "FrameSolver",
                           "The per-frame solve of the optimisation mode: the wrist by Powell on "
@@ -272,9 +313,13 @@ void BindWrist(py::module_& m) {
            py::arg("options") = py::none(),
            "Defaults: the adult hand, a 4/4 violin, WristOptions(). ValueError naming the "
            "first unphysical field of hand, violin or options.")
-      .def("rest_pose", [](FrameSolver& s, double x) { return FromPose(s.RestPose(x)); },
-           py::arg("hand_position_x_m"),
-           "The rest pose (a pose dict) for the hand position: the index's stop, metres.")
+      .def(
+          "rest_pose",
+          [](FrameSolver& s, double x) {
+            return FromPose(s.RestPose(RequireFinite(x, "hand_position_x_m")));
+          },
+          py::arg("hand_position_x_m"),
+          "The rest pose (a pose dict) for the hand position: the index's stop, metres.")
       .def("objective",
            [](const FrameSolver& s, const py::dict& targets, const py::dict& previous,
               double dt_s) {
