@@ -12,12 +12,20 @@ namespace violinhand::bindings {
 
 namespace {
 
-// A (M,) array argument as a vector, its length checked against the notes'.
-template <typename T, typename Array>
-std::vector<T> Column(const Array& array, const char* name, py::ssize_t notes) {
+// A (M,) array argument as a vector, converted by name (a wrong dtype, a fractional or
+// oversized integer, NaN or infinity is a ValueError naming it), its length checked against
+// the notes'.
+std::vector<int> IntColumn(const IntArg& arg, const char* name, py::ssize_t notes) {
+  const IntArray array = Ints(arg, name);
   RequireShape(array, name, {notes}, "(M,) like pitch");
-  std::vector<T> out(array.data(), array.data() + array.size());
-  return out;
+  return std::vector<int>(array.data(), array.data() + array.size());
+}
+
+std::vector<double> DoubleColumn(const DoubleArg& arg, const char* name, py::ssize_t notes) {
+  const DoubleArray array = Doubles(arg, name);
+  RequireShape(array, name, {notes}, "(M,) like pitch");
+  RequireFinite(array, name);
+  return std::vector<double>(array.data(), array.data() + array.size());
 }
 
 template <typename T>
@@ -203,32 +211,30 @@ void BindMotion(py::module_& m) {
 
   m.def(
       "synthesize",
-      [](const IntArray& pitch, const DoubleArray& onset_s, const DoubleArray& duration_s,
-         const DoubleArray& velocity, const IntArray& chord, const IntArray& slur,
-         const IntArray& score_string, const IntArray& score_finger, const IntArray& string,
-         const IntArray& finger, const IntArray& position, const IntArray& hand_frame,
+      [](const IntArg& pitch, const DoubleArg& onset_s, const DoubleArg& duration_s,
+         const DoubleArg& velocity, const IntArg& chord, const IntArg& slur,
+         const IntArg& score_string, const IntArg& score_finger, const IntArg& string,
+         const IntArg& finger, const IntArg& position, const IntArg& hand_frame,
          const std::optional<SynthesisOptions>& synthesis_options,
          const std::optional<HandModel>& hand_model, const std::optional<ViolinModel>& violin_model,
          const std::optional<FingeringOptions>& fingering_options, bool search_again,
          const std::optional<std::function<void(int, int)>>& progress,
          const WristNetworks* networks) {
-        RequireShape(pitch, "pitch", {-1}, "(M,)");
-        const py::ssize_t m = pitch.shape(0);
-        RequireFinite(onset_s, "onset_s");
-        RequireFinite(duration_s, "duration_s");
-        RequireFinite(velocity, "velocity");
-        const auto p = Column<int>(pitch, "pitch", m);
-        const auto on = Column<double>(onset_s, "onset_s", m);
-        const auto du = Column<double>(duration_s, "duration_s", m);
-        const auto ve = Column<double>(velocity, "velocity", m);
-        const auto ch = Column<int>(chord, "chord", m);
-        const auto sl = Column<int>(slur, "slur", m);
-        const auto ss = Column<int>(score_string, "score_string", m);
-        const auto sf = Column<int>(score_finger, "score_finger", m);
-        const auto st = Column<int>(string, "string", m);
-        const auto fi = Column<int>(finger, "finger", m);
-        const auto po = Column<int>(position, "position", m);
-        const auto fr = Column<int>(hand_frame, "hand_frame", m);
+        const IntArray pitches = Ints(pitch, "pitch");
+        RequireShape(pitches, "pitch", {-1}, "(M,)");
+        const py::ssize_t m = pitches.shape(0);
+        const std::vector<int> p(pitches.data(), pitches.data() + m);
+        const auto on = DoubleColumn(onset_s, "onset_s", m);
+        const auto du = DoubleColumn(duration_s, "duration_s", m);
+        const auto ve = DoubleColumn(velocity, "velocity", m);
+        const auto ch = IntColumn(chord, "chord", m);
+        const auto sl = IntColumn(slur, "slur", m);
+        const auto ss = IntColumn(score_string, "score_string", m);
+        const auto sf = IntColumn(score_finger, "score_finger", m);
+        const auto st = IntColumn(string, "string", m);
+        const auto fi = IntColumn(finger, "finger", m);
+        const auto po = IntColumn(position, "position", m);
+        const auto fr = IntColumn(hand_frame, "hand_frame", m);
         const HandModel hand = hand_model ? *hand_model : HandModel::Adult();
         const ViolinModel violin = violin_model.value_or(ViolinModel());
         const SynthesisOptions options = synthesis_options.value_or(SynthesisOptions());
@@ -244,13 +250,13 @@ void BindMotion(py::module_& m) {
               FingeringModel::From(hand, violin, fingering_options.value_or(FingeringOptions())),
               score);
         }
-        SynthesisProgress report;
-        if (progress) {
-          report = [&progress](int done, int total) {
-            py::gil_scoped_acquire acquire;
-            (*progress)(done, total);
-          };
-        }
+        // Called without the GIL every few frames: a pending Ctrl-C (or any signal handler
+        // that raises) stops the synthesis with its exception, progress or not.
+        const SynthesisProgress report = [&progress](int done, int total) {
+          py::gil_scoped_acquire acquire;
+          if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+          if (progress) (*progress)(done, total);
+        };
         Performance performance;
         {
           py::gil_scoped_release release;
@@ -274,7 +280,8 @@ void BindMotion(py::module_& m) {
       "fingering search forbid that placement and search again (fingering_options, None = "
       "the defaults); hand None = the adult hand; wrist_source (N,) codes: 0 optimised, "
       "1 networks, 2 networks then polished, 3 drifting to the rest pose, 4 approaching a jump; "
-      "progress(done, total) is called now and then. Runs without the GIL.");
+      "progress(done, total) is called now and then. Runs without the GIL; a signal (Ctrl-C: "
+      "KeyboardInterrupt) stops it within a few frames.");
 }
 
 }  // namespace violinhand::bindings

@@ -83,10 +83,13 @@ std::vector<PlacedNote> PlaceNotes(const ViolinModel& violin,
   for (size_t i = 0; i < notes.size(); ++i) {
     const FingeredNote& n = notes[i];
     const int index = static_cast<int>(i);
-    if (!std::isfinite(n.onset_s) || !(n.duration_s > 0.0) || !std::isfinite(n.duration_s)) {
-      throw std::invalid_argument(NoteText(index) +
-                                  ": onset must be finite and duration > 0, got " +
-                                  std::to_string(n.onset_s) + ", " + std::to_string(n.duration_s));
+    // Written so that NaN fails every test.
+    if (!(n.onset_s >= 0.0) || !(n.duration_s > 0.0) ||
+        !(n.onset_s + n.duration_s <= kLongestPiece_s)) {
+      throw std::invalid_argument(NoteText(index) + ": onset must be >= 0, duration > 0 and " +
+                                  "the note must end within " + std::to_string(kLongestPiece_s) +
+                                  " s, got onset " + std::to_string(n.onset_s) + ", duration " +
+                                  std::to_string(n.duration_s));
     }
     if (i > 0 && n.onset_s < notes[i - 1].onset_s) {
       throw std::invalid_argument(NoteText(index) + ": onsets must not decrease, got " +
@@ -647,7 +650,12 @@ int Timeline::FrameCount(double fps) const {
   if (!(fps > 0.0) || !std::isfinite(fps)) {
     throw std::invalid_argument("fps must be a positive finite number, got " + std::to_string(fps));
   }
-  return static_cast<int>(std::floor(end_s * fps + 1e-9)) + 1;
+  const double last = std::floor(end_s * fps + 1e-9);
+  if (!(last >= 0.0 && last < std::numeric_limits<int>::max())) {
+    throw std::invalid_argument("a timeline of " + std::to_string(end_s) + " s at " +
+                                std::to_string(fps) + " fps has more frames than an int counts");
+  }
+  return static_cast<int>(last) + 1;
 }
 
 }  // namespace violinhand

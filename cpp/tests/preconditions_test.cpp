@@ -7,9 +7,11 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "violinhand/hand.hpp"
 #include "violinhand/mlp.hpp"
+#include "violinhand/motion/timeline.hpp"
 #include "violinhand/violin.hpp"
 
 namespace violinhand {
@@ -87,6 +89,32 @@ TEST(Preconditions, MlpParameterCountIsBoundedBeforeAnyAllocation) {
       [] { Mlp({1 << 20, 1 << 20, 1}, {Activation::kTanh, Activation::kLinear}); }, "parameters");
   EXPECT_NO_THROW(
       Mlp({16, 64, 64, 6}, {Activation::kTanh, Activation::kTanh, Activation::kLinear}));
+}
+
+TEST(Preconditions, NotesEndWithinADayAndFrameCountsFitAnInt) {
+  const ViolinModel violin;
+  const HandModel hand = HandModel::Adult();
+  FingeredNote open_g;  // G3, the open G string
+  open_g.pitch_midi = violin.open_pitch_midi[0];
+  open_g.duration_s = 0.5;
+  EXPECT_NO_THROW(BuildTimeline(violin, hand, {open_g}, {}));
+  const std::pair<double, double> timings[] = {{-0.5, 0.5}, {kNaN, 0.5}, {0.0, kNaN},
+                                               {0.0, 0.0},  {1e12, 0.5}, {kLongestPiece_s, 1e-3}};
+  for (const auto& [onset_s, duration_s] : timings) {
+    FingeredNote note = open_g;
+    note.onset_s = onset_s;
+    note.duration_s = duration_s;
+    ExpectThrowNaming<std::invalid_argument>([&] { BuildTimeline(violin, hand, {note}, {}); },
+                                             "note 0: onset must be >= 0");
+  }
+  // A day at the highest frame rate fits; a frame count beyond an int is refused, where
+  // the conversion to int would be undefined.
+  Timeline timeline;
+  timeline.end_s = kLongestPiece_s;
+  EXPECT_EQ(timeline.FrameCount(1000.0), 86'400'001);
+  ExpectThrowNaming<std::invalid_argument>([&] { timeline.FrameCount(1e6); }, "frames");
+  timeline.end_s = 1e300;
+  ExpectThrowNaming<std::invalid_argument>([&] { timeline.FrameCount(60.0); }, "frames");
 }
 
 }  // namespace

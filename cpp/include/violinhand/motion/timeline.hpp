@@ -47,11 +47,16 @@ struct FrameTargets {
   std::array<bool, kStringCount> open_string_sounding{};
 };
 
+/// The latest a note may end, seconds: a day, as for the score loader (the longest works
+/// ever performed last hours). At the highest frame rate, 1000 fps, a day's frames still
+/// fit an int.
+constexpr double kLongestPiece_s = 24.0 * 3600.0;
+
 /// One note of a fingered score, as the timeline and the bowing read it: the Score's timing
 /// and the Fingering's placement, index-aligned with the score.
 struct FingeredNote {
-  double onset_s = 0.0;     ///< seconds from the score's first beat
-  double duration_s = 0.0;  ///< seconds, > 0
+  double onset_s = 0.0;     ///< seconds from the score's first beat, >= 0
+  double duration_s = 0.0;  ///< seconds, > 0; the note ends by kLongestPiece_s
   int pitch_midi = 0;
   int string = 0;    ///< 0 G, 1 D, 2 A, 3 E
   int finger = 0;    ///< 0 open, 1 index .. 4 little
@@ -156,6 +161,7 @@ struct Timeline {
   bool FollowFingertip(int finger, double time_s, const glm::dvec3& pad);
 
   /// Number of frames at `fps` from time 0 to end_s inclusive; frame n is at n / fps.
+  /// std::invalid_argument unless fps is finite and > 0 and the count fits an int.
   int FrameCount(double fps) const;
 
   /// Hand position at `time_s`: constant between shifts, a smooth step during one.
@@ -170,7 +176,8 @@ constexpr std::array<double, kFingerCount> kFingerSemitoneOffset{0.0, 1.5, 3.0, 
 constexpr double kFirstPositionSemitone = 2.0;
 
 /// Builds the timeline of `notes` (time order: onsets never decrease). Throws
-/// std::invalid_argument for a note that cannot be placed (string, finger or stop out of
+/// std::invalid_argument for a note that cannot be placed (timing outside
+/// [0, kLongestPiece_s], string, finger or stop out of
 /// range, a pitch the string cannot sound, a finger used twice at once except across two
 /// adjacent strings at the same stop).
 Timeline BuildTimeline(const ViolinModel& violin, const HandModel& hand,
