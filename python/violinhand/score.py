@@ -1100,7 +1100,8 @@ def fingered_stream(
     Returns:
         A deep copy of `score.source_stream` with music21 `articulations.Fingering` and
         `articulations.StringIndication` (MusicXML numbering: 1 = E .. 4 = G) on every note,
-        chord notes too, and nothing else changed (marks the score printed are replaced); for
+        chord notes too, and nothing else changed (marks the score printed are replaced)
+        but the octave of notes the loader moved into range (transpose_out_of_range); for
         a `from_notes` score, a new violin part of those notes. A tied note carries its marks
         on its first note, except in a chord, which carries one of each for every note.
 
@@ -1117,6 +1118,9 @@ def fingered_stream(
     marks: dict[int, dict[int, tuple[int, int]]] = {}  # id(copied element) -> member -> marks
     elements: dict[int, Any] = {}
     first_of_chain: set[tuple[int, int]] = set()
+    # Notes the loader moved by octaves into range (transpose_out_of_range) sound, and are
+    # written, where they were fingered: (note, octaves).
+    moved: list[tuple[note.Note, int]] = []
     for i, chain in enumerate(score.source_notes):
         for position, (element, member) in enumerate(chain):
             copied = memo.get(id(element))
@@ -1126,6 +1130,10 @@ def fingered_stream(
             marks.setdefault(id(copied), {})[member] = (int(strings[i]), int(fingers[i]))
             if position == 0:
                 first_of_chain.add((id(copied), member))
+            written = _members(copied)[member]
+            octaves = (int(score.pitch[i]) - written.pitch.midi) // 12
+            if octaves:
+                moved.append((written, octaves))
     for key, element in elements.items():
         members = marks[key]
         if not any((key, member) in first_of_chain for member in members):
@@ -1133,6 +1141,8 @@ def fingered_stream(
         if len(members) != len(_members(element)):
             raise ValueError("the score's source stream changed after it was loaded")
         _set_marks(element, [members[m] for m in range(len(members))])
+    for written, octaves in moved:  # after the marks: a chord's order is by pitch
+        written.pitch.octave = written.pitch.implicitOctave + octaves
     return part
 
 
