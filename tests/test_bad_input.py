@@ -10,11 +10,15 @@ written, and nothing is left behind.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import os
 import re
+import signal
 import subprocess
 import sys
+import threading
+import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
@@ -71,6 +75,9 @@ TARGETS = {
     "hand_position_x_m": violinhand.Violin().stop_distance(2),
 }
 REST = SOLVER.rest_pose(TARGETS["hand_position_x_m"])
+# A few frames suffice to run the synthesis on valid arguments.
+SYNTHESIS_OPTIONS = _core.SynthesisOptions()
+SYNTHESIS_OPTIONS.fps = 10.0
 
 ARRAY_CALLS: dict[str, ArrayCall] = {
     "Violin.signed_distance": ArrayCall(
@@ -210,6 +217,35 @@ ARRAY_CALLS: dict[str, ArrayCall] = {
     "WristObjective.terms": ArrayCall(
         lambda parameters: SOLVER.objective(TARGETS, REST, 1.0 / 60.0).terms(parameters),
         {"parameters": np.zeros(6)},
+    ),
+    "synthesize": ArrayCall(
+        lambda **kw: _core.synthesize(**kw, options=SYNTHESIS_OPTIONS),
+        {
+            # G3, A3, B3 on the G string: open, first and second finger in first position.
+            "pitch": np.array([55, 57, 59]),
+            "onset_s": np.array([0.0, 0.25, 0.5]),
+            "duration_s": np.full(3, 0.25),
+            "velocity": np.full(3, 0.5),
+            "chord": np.arange(3),
+            "slur": np.full(3, -1),
+            "score_string": np.full(3, -1),
+            "score_finger": np.full(3, -1),
+            "string": np.zeros(3, dtype=int),
+            "finger": np.array([0, 1, 2]),
+            "position": np.ones(3, dtype=int),
+            "hand_frame": np.full(3, -1),
+        },
+        ints=(
+            "pitch",
+            "chord",
+            "slur",
+            "score_string",
+            "score_finger",
+            "string",
+            "finger",
+            "position",
+            "hand_frame",
+        ),
     ),
     "Score.from_notes": ArrayCall(
         Score.from_notes,
@@ -783,3 +819,303 @@ def test_cli_bad_input_prints_no_traceback_from_the_console_script(tmp_path: Pat
     assert result.returncode == cli.EXIT_BAD_INPUT
     lines = result.stderr.splitlines()
     assert len(lines) == 1 and lines[0].startswith("violinhand: error: could not read"), lines
+
+
+@pytest.mark.parametrize(
+    ("onset_s", "duration_s", "message"),
+    [
+        ([0.0, -0.5, 1.0], [0.5, 0.5, 0.5], "note 1: onset must be >= 0"),
+        ([0.0, 0.5, 1.0], [0.5, 0.0, 0.5], "note 1: onset must be >= 0, duration > 0"),
+        ([0.0, 0.5, 1e12], [0.5, 0.5, 0.5], "note 2: .* must end within 86400"),
+        ([0.0, 0.5, 86400.0], [0.5, 0.5, 1e-3], "note 2: .* must end within 86400"),
+        ([0.0, 1.0, 0.5], [0.5, 0.5, 0.5], "note 2: onsets must not decrease"),
+    ],
+)
+def test_synthesis_refuses_notes_outside_a_day_or_out_of_order(
+    onset_s: list[float], duration_s: list[float], message: str
+) -> None:
+    with pytest.raises(ValueError, match=message):
+        ARRAY_CALLS["synthesize"](onset_s=np.array(onset_s), duration_s=np.array(duration_s))
+
+
+# ---------------------------------------------------------------------------------------
+# The scores users have, through finger(), animate() and the console script
+
+
+def _notes_replaced(text: str) -> str:
+    return re.sub(r"<pitch>.*?</pitch>", "<rest />", text, flags=re.DOTALL)
+
+
+def _first_note_an_octave_low(text: str) -> str:
+    return text.replace("<octave>3</octave>", "<octave>2</octave>", 1)
+
+
+def _first_three_notes_a_chord(text: str) -> str:
+    # G3 G4 A3 (G3 and A3 both need the G string), a dotted quarter so that the measure
+    # keeps its length.
+    notes = text.split("<note>")
+    for k in (1, 2, 3):
+        notes[k] = notes[k].replace("<duration>5040</duration>", "<duration>15120</duration>")
+        notes[k] = notes[k].replace("<type>eighth</type>", "<type>quarter</type><dot />")
+    return (
+        "<note>".join(notes[:2])
+        + "".join("<note><chord />" + n for n in notes[2:4])
+        + ("<note>" + "<note>".join(notes[4:]))
+    )
+
+
+def _truncated_mxl(path: Path) -> None:
+    import io
+    import zipfile
+
+    container = (
+        '<?xml version="1.0" encoding="UTF-8"?><container><rootfiles>'
+        '<rootfile full-path="score.musicxml"/></rootfiles></container>'
+    )
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
+        archive.writestr("META-INF/container.xml", container)
+        archive.writestr("score.musicxml", OCTAVES.read_text())
+    whole = buffer.getvalue()
+    path.write_bytes(whole[: len(whole) // 2])
+
+
+@dataclasses.dataclass(frozen=True)
+class BadScore:
+    """A score file as users have them, and the answer every entry point must give."""
+
+    name: str
+    write: Callable[[Path], None]  # writes the file at the path
+    error: type[Exception]
+    message: str  # a regular expression the error's text matches
+    options: dict[str, Any] = dataclasses.field(default_factory=dict)  # of load_score/animate
+    argv: tuple[str, ...] = ()  # the same options on the command line
+
+
+def _text(transform: Callable[[str], str]) -> Callable[[Path], None]:
+    return lambda path: path.write_text(transform(OCTAVES.read_text()))
+
+
+BAD_SCORES = [
+    BadScore("missing.musicxml", lambda path: None, FileNotFoundError, "missing.musicxml"),
+    BadScore(
+        "garbage.musicxml",
+        lambda path: path.write_bytes(bytes(range(256)) * 4),
+        ValueError,
+        "could not read .*garbage.musicxml: .*not well-formed",
+    ),
+    BadScore("cut.mxl", _truncated_mxl, ValueError, "could not read .*cut.mxl: "),
+    BadScore(
+        "page.musicxml",
+        lambda path: path.write_text("<!DOCTYPE html><html><body><p>score</p></body></html>"),
+        ValueError,
+        "could not read .*page.musicxml: .*html",
+    ),
+    BadScore("rests.musicxml", _text(_notes_replaced), ValueError, "has no notes"),
+    BadScore(
+        "low.musicxml",
+        _text(_first_note_an_octave_low),
+        ValueError,
+        r"measure 1, beat 1: G2 \(MIDI 43\) is below G3",
+    ),
+    BadScore(
+        "chord.musicxml",
+        _text(_first_three_notes_a_chord),
+        ValueError,
+        r"measure 1, beat 1: the chord G3 A3 G4 cannot be stopped: G3 and A3",
+    ),
+    BadScore(
+        "parts.musicxml",
+        lambda path: path.write_bytes(OCTAVES.read_bytes()),
+        ValueError,
+        r"no part named 'Viola' .*; the parts are: 0 'Violin'",
+        {"part": "Viola"},
+        ("--part", "Viola"),
+    ),
+    *(
+        BadScore(
+            f"tempo-{tempo}.musicxml",
+            lambda path: path.write_bytes(OCTAVES.read_bytes()),
+            ValueError,
+            "tempo",
+            {"tempo": float(tempo)},
+            ("--tempo", tempo),
+        )
+        for tempo in ("0", "-60", "nan", "inf", "1e6")
+    ),
+]
+
+
+@pytest.fixture
+def bad_score(request: pytest.FixtureRequest, tmp_path: Path) -> Iterator[tuple[BadScore, Path]]:
+    """The case's file written into a directory of its own; afterwards the directory holds
+    nothing else: no output, no temporary."""
+    case: BadScore = request.param
+    path = tmp_path / case.name
+    case.write(path)
+    before = sorted(tmp_path.iterdir())
+    yield case, path
+    assert sorted(tmp_path.iterdir()) == before
+
+
+def _cases(with_options: bool = True) -> list[Any]:
+    return [
+        pytest.param(case, id=case.name) for case in BAD_SCORES if with_options or not case.options
+    ]
+
+
+@pytest.mark.parametrize("bad_score", _cases(with_options=False), indirect=True)
+def test_finger_answers_bad_scores_naming_what_is_wrong(bad_score: tuple[BadScore, Path]) -> None:
+    case, path = bad_score
+    with pytest.raises(case.error, match=case.message):
+        violinhand.finger(path)
+
+
+@pytest.mark.parametrize("bad_score", _cases(), indirect=True)
+def test_animate_answers_bad_scores_before_writing_anything(
+    bad_score: tuple[BadScore, Path],
+) -> None:
+    case, path = bad_score
+    with pytest.raises(case.error, match=case.message):
+        violinhand.animate(
+            path, output=path.with_name("out.usda"), fps=10, progress=False, **case.options
+        )
+
+
+# Each command that reads a score, with an output it would write into the case's directory.
+SCORE_COMMANDS = {
+    "finger": ("-o", "out.musicxml"),
+    "animate": ("-o", "out.usda", "--fps", "10", "--quiet"),
+}
+
+
+@pytest.mark.parametrize("command", SCORE_COMMANDS)
+@pytest.mark.parametrize("bad_score", _cases(), indirect=True)
+def test_the_commands_answer_bad_scores_in_one_line(
+    bad_score: tuple[BadScore, Path], command: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    case, path = bad_score
+    flag, output, *rest = SCORE_COMMANDS[command]
+    argv = [command, str(path), flag, str(path.with_name(output)), *rest, *case.argv]
+    status, err = _cli(capsys, argv)
+    assert status == cli.EXIT_BAD_INPUT
+    assert len(err) == 1 and err[0].startswith("violinhand: error: "), err
+    assert re.search(case.message, err[0]), err[0]
+
+
+def test_out_of_range_notes_are_moved_by_octaves_only_when_asked(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    low = tmp_path / "low.musicxml"
+    _text(_first_note_an_octave_low)(low)
+    out = tmp_path / "fingered.musicxml"
+    status, _ = _cli(capsys, ["finger", str(low), "--transpose-out-of-range", "-o", str(out)])
+    assert status == cli.EXIT_OK
+    moved = violinhand.load_score(low, transpose_out_of_range=True)
+    assert moved.pitch[0] == 55  # G2 up an octave: the open G
+    np.testing.assert_array_equal(moved.pitch[1:], violinhand.load_score(OCTAVES).pitch[1:])
+    assert violinhand.load_score(out).pitch[0] == 55
+    assert violinhand.animate(moved, fps=10, progress=False).notes.pitch[0] == 55
+
+
+@pytest.mark.parametrize("fps", BAD_FPS, ids=str)
+def test_animate_refuses_a_bad_frame_rate_before_reading_the_score(fps: Any) -> None:
+    with pytest.raises(ValueError, match="fps"):
+        violinhand.animate(Untouchable(), fps=fps, progress=False)
+
+
+def test_animate_checks_its_output_before_reading_the_score(
+    tmp_path: Path, unwritable_directory: Path
+) -> None:
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        violinhand.animate(Untouchable(), output=tmp_path / "missing" / "out.usda")
+    with pytest.raises(PermissionError, match="not writable"):
+        violinhand.animate(Untouchable(), output=unwritable_directory / "out.usda")
+    with pytest.raises(ValueError, match="must end in one of"):
+        violinhand.animate(Untouchable(), output=tmp_path / "out.txt")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["read-only"]
+
+
+# ---------------------------------------------------------------------------------------
+# Ctrl-C
+
+
+# Scales up and down the G string, 16 s at 60 fps: about a thousand frames.
+SHORT_PIECE = Score.from_notes(
+    [55, 57, 59, 60, 62, 60, 59, 57] * 8, np.arange(64) * 0.5, np.full(64, 0.5), tempo=120
+)
+
+
+def test_an_interrupt_from_the_progress_report_stops_animate_and_leaves_no_file(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from violinhand import api
+
+    reports = []
+
+    @contextlib.contextmanager
+    def interrupting(enabled: bool) -> Iterator[Callable[[int, int], None]]:
+        def report(done: int, total: int) -> None:
+            reports.append(done)
+            raise KeyboardInterrupt
+
+        yield report
+
+    monkeypatch.setattr(api, "_progress_bar", interrupting)
+    with pytest.raises(KeyboardInterrupt):
+        violinhand.animate(SHORT_PIECE, output=tmp_path / "piece.usda", fps=60)
+    assert reports == [32]  # the first report: the synthesis stopped there
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_ctrl_c_stops_the_synthesis_within_a_few_frames(monkeypatch: pytest.MonkeyPatch) -> None:
+    # SIGINT while the synthesis runs without the GIL. The progress report is a builtin
+    # (dict.__setitem__) that runs no Python code, so Python itself never looks at the
+    # signal during the call: only the synthesis' own check can stop it before the end.
+    from violinhand import api
+
+    reports: dict[int, int] = {}
+
+    @contextlib.contextmanager
+    def builtin_report(enabled: bool) -> Iterator[Callable[[int, int], None]]:
+        yield reports.__setitem__
+
+    def interrupt_once_under_way() -> None:
+        while not reports:
+            time.sleep(0.001)
+        os.kill(os.getpid(), signal.SIGINT)
+
+    monkeypatch.setattr(api, "_progress_bar", builtin_report)
+    thread = threading.Thread(target=interrupt_once_under_way)
+    thread.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            violinhand.animate(SHORT_PIECE, fps=60)
+    finally:
+        thread.join()
+    frames = next(iter(reports.values()))
+    assert max(reports) < frames
+
+
+def test_ctrl_c_stops_the_animate_command_with_status_130_and_no_file(tmp_path: Path) -> None:
+    score = tmp_path / "scales.musicxml"
+    violinhand.finger(SHORT_PIECE).write_musicxml(score)
+    output = tmp_path / "scales.usda"
+    script = Path(sys.executable).with_name("violinhand")
+    process = subprocess.Popen(
+        [str(script), "animate", str(score), "-o", str(output), "--fps", "60"],
+        stderr=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+    )
+    assert process.stderr is not None
+    # The progress bar with its total: the synthesis is under way.
+    seen = b""
+    while b"%|" not in seen:
+        chunk = process.stderr.read1(256)
+        assert chunk, f"the command ended before reporting progress: {seen!r}"
+        seen += chunk
+    process.send_signal(signal.SIGINT)
+    _, rest = process.communicate(timeout=120)
+    assert process.returncode == cli.EXIT_INTERRUPTED
+    assert (seen + rest).decode().rstrip().endswith("violinhand: interrupted")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["scales.musicxml"]
