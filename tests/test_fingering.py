@@ -159,7 +159,7 @@ def test_the_graph_rejects_bad_arrays() -> None:
     ones = np.ones(3)
     with pytest.raises(ValueError, match=r"onset_s must have shape \(N,\) like pitch"):
         FingeringGraph(np.array([60.0, 62, 64]), np.ones(2), ones, ones, -ones, -ones, -ones)
-    with pytest.raises(ValueError, match="pitch must be finite"):
+    with pytest.raises(ValueError, match="pitch must hold whole numbers, got nan"):
         FingeringGraph(np.array([60.0, np.nan, 64]), ones, ones, ones, -ones, -ones, -ones)
     with pytest.raises(ValueError, match="pitch must hold whole numbers"):
         FingeringGraph(np.array([60.5, 62, 64]), ones, ones, ones, -ones, -ones, -ones)
@@ -255,7 +255,7 @@ def test_cli_prints_the_table_and_writes_the_fingered_score(
         (["--alternatives", "-1"], "--alternatives must be >= 0"),
         (["-o", "nowhere/x.musicxml"], "output directory 'nowhere' does not exist"),
         (["--svg", "x.png"], "must end in one of .svg"),
-        (["--hand-size", "-2"], "size_factor must be a positive finite number"),
+        (["--hand-size", "-2"], "size_factor must lie in (0, 3"),
     ],
 )
 def test_cli_bad_input_is_one_line_and_status_2(
