@@ -61,27 +61,24 @@ def held_stops(performance: violinhand.Performance) -> np.ndarray:
     return held
 
 
-def test_every_sounding_pad_is_on_its_stop_and_arrives_at_the_onset(
-    performance: violinhand.Performance,
-) -> None:
-    p = performance
+def check_pads_on_their_stops(p: violinhand.Performance) -> None:
+    """Every sounding pad is on its stop, and each stopped note's pad is there at its onset."""
     held = held_stops(p)
     sound = p.finger_states == violinhand.FINGER_STATES.index("sound")
     frames, fingers = np.nonzero(sound)
     errors = np.linalg.norm(
         p.fingertip_positions[frames, fingers] - held[p.finger_notes[frames, fingers]], axis=1
     )
-    assert errors.max() <= CONTACT_TOLERANCE_M
+    assert errors.max(initial=0.0) <= CONTACT_TOLERANCE_M
     stopped = np.flatnonzero(p.notes.finger > 0)
     arrival = np.ceil(p.notes.onset_s[stopped] * p.fps - 1e-9).astype(int)
     pads = p.fingertip_positions[arrival, p.notes.finger[stopped] - 1]
-    assert np.linalg.norm(pads - held[stopped], axis=1).max() <= CONTACT_TOLERANCE_M
+    assert np.linalg.norm(pads - held[stopped], axis=1).max(initial=0.0) <= CONTACT_TOLERANCE_M
 
 
-def test_joints_stay_in_their_ranges_and_passive_fingertips_off_the_instrument(
-    performance: violinhand.Performance,
-) -> None:
-    p = performance
+def check_joints_and_passive_fingertips(p: violinhand.Performance) -> None:
+    """Joints stay in their ranges (DIP coupled to PIP); passive fingertips keep off the
+    fingerboard and the strings."""
     hand = violinhand.Hand.adult()
     violin = violinhand.Violin()
     angles = np.concatenate([p.finger_angles, p.thumb_angles[:, None]], axis=1)
@@ -107,7 +104,7 @@ def test_joints_stay_in_their_ranges_and_passive_fingertips_off_the_instrument(
         along = (centres - nut) @ direction
         gap = np.linalg.norm(centres - nut - along[:, None] * direction, axis=1)
         depth = np.maximum(depth, radii + 0.5 * violin.string_diameter_m[s] - gap)
-    assert depth.max() <= CONTACT_TOLERANCE_M
+    assert depth.max(initial=-np.inf) <= CONTACT_TOLERANCE_M
 
 
 def finger_bone_samples(
@@ -138,31 +135,32 @@ def finger_bone_samples(
     return np.stack(fingers, axis=1)
 
 
-def test_neighbouring_fingers_never_press_bone_into_bone(
-    performance: violinhand.Performance,
-) -> None:
+def check_bones_apart(p: violinhand.Performance) -> None:
+    """Neighbouring fingers never press bone into bone."""
     # Dense samples along the bones: the closest sampled pair overestimates the bones' true
     # distance by well under 0.1 mm at these spacings (1 mm or less along a bone).
-    points = finger_bone_samples(performance)
+    points = finger_bone_samples(p)
     for f in range(3):
         closest = min(cdist(frame[f], frame[f + 1]).min() for frame in points)
         assert closest >= 2.0 * PHALANX_BONE_RADIUS_M, (f, closest)
 
 
-def test_the_wrist_keeps_to_its_top_speeds(performance: violinhand.Performance) -> None:
-    p = performance
+def check_wrist_speed(p: violinhand.Performance) -> None:
+    """The wrist moves no faster than the hand's top speed."""
     hand = violinhand.Hand.adult()
     speed = np.linalg.norm(np.diff(p.wrist_position, axis=0), axis=1) * p.fps
-    assert speed.max() <= hand.wrist_top_speed_mps
+    assert speed.max(initial=0.0) <= hand.wrist_top_speed_mps
+
+
+def check_wrist_turn_rate(p: violinhand.Performance) -> None:
+    """The wrist turns no faster than its top turn rate."""
     cosine = np.abs(np.sum(p.wrist_orientation[1:] * p.wrist_orientation[:-1], axis=1))
     turn = 2.0 * np.arccos(np.minimum(cosine, 1.0)) * p.fps
-    assert turn.max() <= _core.SynthesisOptions().wrist_top_turn_rate_rad_s
+    assert turn.max(initial=0.0) <= _core.SynthesisOptions().wrist_top_turn_rate_rad_s
 
 
-def test_the_bow_reverses_exactly_at_bow_changes_and_stays_on_its_hair(
-    piece: violinhand.Score, performance: violinhand.Performance
-) -> None:
-    p = performance
+def check_bow(piece: violinhand.Score, p: violinhand.Performance) -> None:
+    """The bow reverses exactly at bow changes and stays on its hair."""
     assert p.bow_position.min() >= 0.0 and p.bow_position.max() <= 1.0
     onsets = np.unique(piece.onset_s)
     slur_of = {o: piece.slur[piece.onset_s == o].max() for o in onsets}
@@ -178,6 +176,35 @@ def test_the_bow_reverses_exactly_at_bow_changes_and_stays_on_its_hair(
         at_change[np.searchsorted(p.time, t) - 1] = True
     assert not np.any(reversal & ~at_change)
     assert np.all(reversal | ~at_change | (v[:-1] == 0.0))
+
+
+def test_every_sounding_pad_is_on_its_stop_and_arrives_at_the_onset(
+    performance: violinhand.Performance,
+) -> None:
+    check_pads_on_their_stops(performance)
+
+
+def test_joints_stay_in_their_ranges_and_passive_fingertips_off_the_instrument(
+    performance: violinhand.Performance,
+) -> None:
+    check_joints_and_passive_fingertips(performance)
+
+
+def test_neighbouring_fingers_never_press_bone_into_bone(
+    performance: violinhand.Performance,
+) -> None:
+    check_bones_apart(performance)
+
+
+def test_the_wrist_keeps_to_its_top_speeds(performance: violinhand.Performance) -> None:
+    check_wrist_speed(performance)
+    check_wrist_turn_rate(performance)
+
+
+def test_the_bow_reverses_exactly_at_bow_changes_and_stays_on_its_hair(
+    piece: violinhand.Score, performance: violinhand.Performance
+) -> None:
+    check_bow(piece, performance)
 
 
 @pytest.mark.parametrize("mode", MODES)

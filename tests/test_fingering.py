@@ -174,10 +174,10 @@ def test_violin_model_is_used() -> None:
 
 
 @st.composite
-def playable_scores(draw: st.DrawFn) -> Score:
+def playable_scores(draw: st.DrawFn, max_notes: int = 40) -> Score:
     """Random melodies over the violin's range with now and then a double stop of two
-    neighbouring-string notes, at random tempi and dynamics."""
-    n = draw(st.integers(1, 40))
+    neighbouring-string notes, at random tempi and dynamics; at most `max_notes` onsets."""
+    n = draw(st.integers(1, max_notes))
     pitches, onsets, durations = [], [], []
     beat = 0.0
     for _ in range(n):

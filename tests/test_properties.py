@@ -1,6 +1,9 @@
 """Property-based tests (hypothesis): the score loader never crashes or hangs on random
 bytes and random mutations of valid MusicXML; it answers with a valid Score or one of its
-documented errors (ValueError, FileNotFoundError)."""
+documented errors (ValueError, FileNotFoundError). animate() plays random playable scores
+and the physical checks of the motion hold. (The fingering's properties on random playable
+scores, every pitch sounded, every finger in its position, the search's optimum the DP's,
+are tested in test_fingering.py with the same scores.)"""
 
 from __future__ import annotations
 
@@ -11,10 +14,18 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import Phase, given, settings
 from hypothesis import strategies as st
 
 import violinhand
+from test_animate import (
+    check_bones_apart,
+    check_bow,
+    check_joints_and_passive_fingertips,
+    check_pads_on_their_stops,
+    check_wrist_speed,
+)
+from test_fingering import playable_scores
 from violinhand.score import DEFAULT_TOP_PITCH, MAX_TEMPO_QPM, MIN_TEMPO_QPM, Score
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -155,3 +166,22 @@ def test_value_mutations_of_musicxml_are_refused_or_read(tmp_path_factory, data:
     path = tmp_path_factory.mktemp("values") / "values.musicxml"
     path.write_bytes(data)
     load_or_refuse(path)
+
+
+# A few short scores: each animation takes a second or two, so a failure is reported as
+# found rather than shrunk (shrinking would animate hundreds of scores).
+@settings(max_examples=6, phases=[Phase.explicit, Phase.reuse, Phase.generate])
+@given(score=playable_scores(max_notes=6))
+def test_animate_plays_random_playable_scores_physically(score: Score) -> None:
+    performance = violinhand.animate(score, fps=20, progress=False)
+    np.testing.assert_array_equal(performance.notes.pitch, score.pitch)
+    for name in ("wrist_position", "finger_angles", "fingertip_positions", "bow_pose"):
+        assert np.all(np.isfinite(getattr(performance, name))), name
+    # The physical checks of the motion. Not the wrist's turn rate: random leaps of up to
+    # three octaves in a sixth of a second ask for turns faster than a hand makes, and the
+    # pads are on their stops in time instead.
+    check_pads_on_their_stops(performance)
+    check_joints_and_passive_fingertips(performance)
+    check_bones_apart(performance)
+    check_wrist_speed(performance)
+    check_bow(score, performance)
