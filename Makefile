@@ -2,6 +2,8 @@
 #   make demo    set up, then animate the bundled example
 #   make test    set up, then run the C++ tests (ctest, plain and sanitized) and the Python tests
 #   make bench   set up, then run the C++ micro-benchmarks and the side-by-side comparisons
+#   make sweep   set up, then run every violin part of music21's corpus through finger() and
+#                animate() and report what happened (long; the tests run a sample)
 
 PYTHON ?= python3
 VENV   := .venv
@@ -26,7 +28,7 @@ CMAKE := $(BIN)/cmake
 CMAKE_CPP_FLAGS := -G Ninja -DCMAKE_MAKE_PROGRAM=$(abspath $(BIN)/ninja) \
   -DVIOLINHAND_BUILD_PYTHON=OFF -DVIOLINHAND_BUILD_TESTS=ON -DVIOLINHAND_BUILD_BENCH=ON
 
-.PHONY: demo test bench deps install blender cpp-test cpp-test-sanitized py-test lint stubs clean
+.PHONY: demo test bench sweep deps install blender cpp-test cpp-test-sanitized py-test lint stubs clean
 
 demo: install blender
 	$(BIN)/python examples/demo.py
@@ -77,6 +79,9 @@ cpp-test-sanitized: deps $(VENV)/.ready
 
 py-test: install blender
 	$(BIN)/python -m pytest
+
+sweep: install
+	$(BIN)/python tests/corpus_sweep.py --fps 10 --json build/sweep.json
 
 bench: install cpp-test
 	build/cpp/violinhand_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \

@@ -1,0 +1,34 @@
+"""The corpus sweep on a sample that fits the test suite's time: the opening measures of a
+few violin parts of music21's corpus, one per composer not animated elsewhere in the tests,
+through load_score, finger() and animate(). `make sweep` runs every violin part whole."""
+
+from __future__ import annotations
+
+import pytest
+
+from corpus_sweep import candidate_works, sweep_work
+
+SAMPLE = [
+    "bach/bwv248.42-4.mxl",
+    "beethoven/opus59no2/movement3.mxl",
+    "corelli/opus3no1/1grave.xml",
+    "haydn/opus74no1/movement3.mxl",
+    "schumann_robert/opus41no1/movement2.mxl",
+]
+MEASURES = 8
+
+
+def test_the_candidates_are_the_corpus_works_that_name_a_violin() -> None:
+    works = candidate_works()
+    assert set(SAMPLE) <= set(works)
+    assert "mozart/k155/movement1.mxl" in works and "haydn/opus1no1/movement4.mxl" in works
+    assert not any(work.startswith(("palestrina/", "monteverdi/")) for work in works)  # voices
+
+
+@pytest.mark.parametrize("work", SAMPLE)
+def test_every_violin_part_of_the_sample_plays(work: str) -> None:
+    outcomes = list(sweep_work(work, fps=10.0, measures=MEASURES))
+    assert outcomes, "no violin part found"
+    for outcome in outcomes:
+        assert outcome.kind == "ok", outcome
+        assert outcome.notes > 0 and outcome.frames > 0
