@@ -14,6 +14,7 @@ from tqdm import tqdm
 
 from violinhand import _core, usd
 from violinhand._core import Hand, Violin
+from violinhand.checks import check_fps
 from violinhand.fingering import Fingering, _Request, forbidden_from, options_from, solve
 from violinhand.performance import Performance
 from violinhand.score import Score, load_score
@@ -21,8 +22,6 @@ from violinhand.training import load_wrist_networks
 
 # The ways animate() finds the wrist in each frame.
 MODES = ("nn", "optimize")
-# The highest frame rate animate() accepts: beyond it a frame is shorter than a millisecond.
-MAX_FPS = 1000.0
 
 
 def finger(
@@ -100,7 +99,7 @@ def animate(
     Raises:
         ValueError: a bad argument (before any work), or a score that cannot be played.
     """
-    fps = _positive(fps, "fps", upper=MAX_FPS)
+    fps = check_fps(fps)
     if tempo is not None:
         tempo = _positive(tempo, "tempo")
     if mode not in MODES:
@@ -167,14 +166,13 @@ def _hand_from(hand: Hand | float | None) -> Hand:
     return Hand.adult(float(hand))
 
 
-def _positive(value: Any, name: str, upper: float | None = None) -> float:
-    """`value` as a float; ValueError unless it is a finite number > 0 (and <= upper)."""
+def _positive(value: Any, name: str) -> float:
+    """`value` as a float; ValueError unless it is a finite number > 0."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ValueError(f"{name} must be a number, got {value!r}")
     number = float(value)
-    if not (math.isfinite(number) and number > 0.0 and (upper is None or number <= upper)):
-        limit = f" and at most {upper:g}" if upper is not None else ""
-        raise ValueError(f"{name} must be a finite number > 0{limit}, got {value!r}")
+    if not (math.isfinite(number) and number > 0.0):
+        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
     return number
 
 
