@@ -214,6 +214,10 @@ ARRAY_CALLS: dict[str, ArrayCall] = {
         lambda parameters: SOLVER.objective(TARGETS, REST, 1.0 / 60.0)(parameters),
         {"parameters": np.zeros(6)},
     ),
+    "WristObjective.minimize": ArrayCall(
+        lambda start: SOLVER.objective(TARGETS, REST, 1.0 / 60.0).minimize(start),
+        {"start": np.zeros(6)},
+    ),
     "WristObjective.terms": ArrayCall(
         lambda parameters: SOLVER.objective(TARGETS, REST, 1.0 / 60.0).terms(parameters),
         {"parameters": np.zeros(6)},
@@ -281,6 +285,9 @@ def _outputs(value: Any) -> Iterator[np.ndarray]:
             yield value
     elif isinstance(value, dict):
         for item in value.values():
+            yield from _outputs(item)
+    elif isinstance(value, (tuple, list)):
+        for item in value:
             yield from _outputs(item)
     elif isinstance(value, float):
         yield np.array(value)
