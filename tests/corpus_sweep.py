@@ -1,7 +1,8 @@
 """The corpus sweep: every violin part of music21's corpus through load_score, finger() and
 animate(), each outcome counted by kind.
 
-    python tests/corpus_sweep.py [--fps 10] [--measures N] [--limit K] [--json out.json]
+    python tests/corpus_sweep.py [--fps 10] [--mode M] [--measures N] [--limit K]
+                                 [--json out.json]
 
 A work is a candidate when its file names a violin among its parts or instruments; every
 part of it that the loader takes for a violin (its instrument, or a name such as "Violin I",
@@ -14,6 +15,7 @@ other exception is a failure, reported with its kind and message. The tests run 
 from __future__ import annotations
 
 import argparse
+import inspect
 import json
 import os
 import re
@@ -29,7 +31,10 @@ import numpy as np
 from music21 import corpus
 
 import violinhand
+from violinhand.api import MODES
 from violinhand.score import _is_violin  # the loader's own test of a violin part
+
+DEFAULT_MODE = inspect.signature(violinhand.animate).parameters["mode"].default
 
 # A violin named in a MusicXML part list or instrument list (not a viola or violoncello).
 _NAMES = re.compile(rb"<(?:part-name|instrument-name)>([^<]*)</")
@@ -81,7 +86,9 @@ def candidate_works() -> list[str]:
     return sorted(works)
 
 
-def sweep_work(work: str, fps: float, measures: int | None) -> Iterator[Outcome]:
+def sweep_work(
+    work: str, fps: float, measures: int | None, mode: str = DEFAULT_MODE
+) -> Iterator[Outcome]:
     """Every violin part of `work`: loaded, fingered and animated."""
     parsed = corpus.parse(work)
     if measures is not None:
@@ -95,7 +102,7 @@ def sweep_work(work: str, fps: float, measures: int | None) -> Iterator[Outcome]
             score = violinhand.load_score(parsed, part=index)
             outcome.notes = len(score)
             violinhand.finger(score)
-            performance = violinhand.animate(score, fps=fps, progress=False)
+            performance = violinhand.animate(score, fps=fps, mode=mode, progress=False)
             for name in ("wrist_position", "finger_angles", "fingertip_positions", "bow_pose"):
                 if not np.all(np.isfinite(getattr(performance, name))):
                     raise FloatingPointError(f"{name} is not finite")
@@ -131,6 +138,7 @@ def report(outcomes: list[Outcome], seconds: float) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--fps", type=float, default=10.0, help="animation frame rate")
+    parser.add_argument("--mode", choices=MODES, default=DEFAULT_MODE, help="animate()'s mode")
     parser.add_argument("--measures", type=int, help="only the first N measures of each work")
     parser.add_argument("--limit", type=int, help="only the first K candidate works")
     parser.add_argument("--json", type=Path, help="also write every outcome as JSON")
@@ -139,7 +147,7 @@ def main(argv: list[str] | None = None) -> int:
     outcomes: list[Outcome] = []
     works = candidate_works()[: args.limit]
     for number, work in enumerate(works, start=1):
-        for outcome in sweep_work(work, args.fps, args.measures):
+        for outcome in sweep_work(work, args.fps, args.measures, args.mode):
             outcomes.append(outcome)
             print(
                 f"[{number}/{len(works)}] {work} part {outcome.part} ({outcome.part_name}):"
