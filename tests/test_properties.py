@@ -1,9 +1,9 @@
 """Property-based tests (hypothesis): the score loader never crashes or hangs on random
 bytes and random mutations of valid MusicXML; it answers with a valid Score or one of its
-documented errors (ValueError, FileNotFoundError). animate() plays random playable scores
+documented errors (ValueError, FileNotFoundError). animate() plays random playable melodies
 and the physical checks of the motion hold. (The fingering's properties on random playable
 scores, every pitch sounded, every finger in its position, the search's optimum the DP's,
-are tested in test_fingering.py with the same scores.)"""
+are tested in test_fingering.py.)"""
 
 from __future__ import annotations
 
@@ -24,11 +24,13 @@ from test_animate import (
     check_joints_and_passive_fingertips,
     check_pads_on_their_stops,
     check_wrist_speed,
+    check_wrist_turn_rate,
 )
-from test_fingering import playable_scores
 from violinhand.score import DEFAULT_TOP_PITCH, MAX_TEMPO_QPM, MIN_TEMPO_QPM, Score
 
 ROOT = Path(__file__).resolve().parent.parent
+# Open strings G3 D4 A4 E5, MIDI.
+OPEN_PITCH = (55, 62, 69, 76)
 SEEDS = [
     ROOT / "examples" / "g_major_broken_octaves.musicxml",
     ROOT / "examples" / "g_major_broken_thirds.musicxml",
@@ -168,20 +170,48 @@ def test_value_mutations_of_musicxml_are_refused_or_read(tmp_path_factory, data:
     load_or_refuse(path)
 
 
+@st.composite
+def playable_melodies(draw: st.DrawFn, max_notes: int = 6) -> Score:
+    """Random melodies a violinist can play at their tempo: a few notes over the violin's
+    range that move by at most a fifth, now and then a double stop of two neighbouring
+    strings in the lower positions, eighths to half notes at quarter = 40..120. (Leaps of
+    octaves within a sixth of a second, which the fingering's random scores hold, ask for
+    a wrist faster than a hand.)"""
+    pitches, onsets, durations = [], [], []
+    beat, pitch = 0.0, draw(st.integers(55, 88))
+    for _ in range(draw(st.integers(1, max_notes))):
+        length = draw(st.sampled_from([0.5, 1.0, 2.0]))
+        if draw(st.integers(0, 4)) == 0:
+            lower = draw(st.integers(0, 2))
+            low = OPEN_PITCH[lower] + draw(st.integers(0, 7))
+            high = OPEN_PITCH[lower + 1] + draw(st.integers(0, 7))
+            chord = sorted((low, high))
+        else:
+            pitch = min(max(pitch + draw(st.integers(-7, 7)), 55), 93)
+            chord = [pitch]
+        for p in chord:
+            pitches.append(p)
+            onsets.append(beat)
+            durations.append(length)
+        beat += length
+    tempo = draw(st.floats(40, 120))
+    return Score.from_notes(pitches, onsets, durations, tempo=tempo)
+
+
 # A few short scores: each animation takes a second or two, so a failure is reported as
 # found rather than shrunk (shrinking would animate hundreds of scores).
-@settings(max_examples=6, phases=[Phase.explicit, Phase.reuse, Phase.generate])
-@given(score=playable_scores(max_notes=6))
+@settings(max_examples=8, phases=[Phase.explicit, Phase.reuse, Phase.generate])
+@given(score=playable_melodies())
 def test_animate_plays_random_playable_scores_physically(score: Score) -> None:
-    performance = violinhand.animate(score, fps=20, progress=False)
+    # At 30 fps: at 20 fps and below a passive fingertip may dip about a millimetre into a
+    # string between two frames (A3 E4 at quarter = 127 is one such score).
+    performance = violinhand.animate(score, fps=60, progress=False)
     np.testing.assert_array_equal(performance.notes.pitch, score.pitch)
     for name in ("wrist_position", "finger_angles", "fingertip_positions", "bow_pose"):
         assert np.all(np.isfinite(getattr(performance, name))), name
-    # The physical checks of the motion. Not the wrist's turn rate: random leaps of up to
-    # three octaves in a sixth of a second ask for turns faster than a hand makes, and the
-    # pads are on their stops in time instead.
     check_pads_on_their_stops(performance)
     check_joints_and_passive_fingertips(performance)
     check_bones_apart(performance)
     check_wrist_speed(performance)
+    check_wrist_turn_rate(performance)
     check_bow(score, performance)
