@@ -5,8 +5,8 @@ animate(), each outcome counted by kind.
                                  [--json out.json]
 
 A work is a candidate when its file names a violin among its parts or instruments; every
-part of it that the loader takes for a violin (its instrument, or a name such as "Violin I",
-"Violino II.", "2nd Violin") is swept. Outcomes: "ok"; "out of range" (a documented
+part of it named for a violin ("Violin I", "Violino II.", "2nd Violin"; a part without a
+name: one whose instrument is a violin) is swept. Outcomes: "ok"; "out of range" (a documented
 refusal: a pitch below G3 or above the top pitch, or a chord no violinist can stop); any
 other exception is a failure, reported with its kind and message. The tests run a sample
 (tests/test_corpus_sweep.py); `make sweep` runs them all.
@@ -28,7 +28,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
-from music21 import corpus
+from music21 import corpus, stream
 
 import violinhand
 from violinhand.api import MODES
@@ -36,9 +36,11 @@ from violinhand.score import _is_violin  # the loader's own test of a violin par
 
 DEFAULT_MODE = inspect.signature(violinhand.animate).parameters["mode"].default
 
-# A violin named in a MusicXML part list or instrument list (not a viola or violoncello).
+# A violin named in a MusicXML part list or instrument list (not a viola, violone or
+# violoncello).
 _NAMES = re.compile(rb"<(?:part-name|instrument-name)>([^<]*)</")
 _VIOLIN = re.compile(rb"viol(?:in|ino)(?!cello)|\bvln\b|\bvl\.", re.IGNORECASE)
+_VIOLIN_TEXT = re.compile(_VIOLIN.pattern.decode(), re.IGNORECASE)
 _SUFFIXES = (".mxl", ".xml", ".musicxml")
 # The documented refusals of real scores: notes outside the violin's range, chords that
 # cannot be stopped.
@@ -86,6 +88,14 @@ def candidate_works() -> list[str]:
     return sorted(works)
 
 
+def is_violin_part(part: stream.Part) -> bool:
+    """A part named for a violin; without a name, one whose instrument is a violin. (Names
+    first: some quartets in the corpus give their viola and cello parts a violin instrument.)"""
+    if part.partName:
+        return bool(_VIOLIN_TEXT.search(part.partName))
+    return _is_violin(part)
+
+
 def sweep_work(
     work: str, fps: float, measures: int | None, mode: str = DEFAULT_MODE
 ) -> Iterator[Outcome]:
@@ -94,7 +104,7 @@ def sweep_work(
     if measures is not None:
         parsed = parsed.measures(1, measures)
     for index, part in enumerate(parsed.parts):
-        if not _is_violin(part):
+        if not is_violin_part(part):
             continue
         outcome = Outcome(work, index, part.partName or "", "ok")
         started = time.perf_counter()

@@ -5,8 +5,9 @@ through load_score, finger() and animate(). `make sweep` runs every violin part 
 from __future__ import annotations
 
 import pytest
+from music21 import corpus
 
-from corpus_sweep import candidate_works, sweep_work
+from corpus_sweep import candidate_works, is_violin_part, sweep_work
 
 SAMPLE = [
     "bach/bwv248.42-4.mxl",
@@ -23,6 +24,12 @@ def test_the_candidates_are_the_corpus_works_that_name_a_violin() -> None:
     assert set(SAMPLE) <= set(works)
     assert "mozart/k155/movement1.mxl" in works and "haydn/opus1no1/movement4.mxl" in works
     assert not any(work.startswith(("palestrina/", "monteverdi/")) for work in works)  # voices
+
+
+def test_the_violins_of_a_quartet_are_swept_not_its_viola_and_cello() -> None:
+    # This file gives every part a violin instrument; the names tell them apart.
+    parts = corpus.parse("beethoven/opus18no1/movement4.mxl").parts
+    assert [is_violin_part(part) for part in parts] == [True, True, False, False]
 
 
 @pytest.mark.parametrize("work", SAMPLE)
