@@ -42,10 +42,11 @@ __all__ = [
 ]
 
 NETWORK_KINDS = ("paper_set", "single")
-# The kind animate() uses by default: the single network, which beats the paper's set on the
-# held-out frames of bench/nn_quality.py (README, "How good"): IK reaches every stop at its
-# wrist in 85 % of the frames against 64 %, with a smaller position error.
-DEFAULT_KIND = "single"
+# The kind animate() uses by default: the paper's set. The single network reaches every stop
+# in more of bench/nn_quality.py's held-out frames (README, "How good": 85 % against 64 %), but
+# NN mode with the set, end to end on the same pieces, runs twice as fast (10.1 against 4.6
+# times faster than the music) and leaves fewer frames infeasible (79 against 100).
+DEFAULT_KIND = "paper_set"
 # Hidden layers of the single network: two of 64 tanh units (beyond the paper, sections 6.3
 # and 11), some forty times the paper set's weights and still a few microseconds a frame.
 SINGLE_HIDDEN = (64, 64)
