@@ -7,6 +7,7 @@ from __future__ import annotations
 import pytest
 from music21 import corpus
 
+import violinhand
 from corpus_sweep import candidate_works, is_violin_part, sweep_work
 
 SAMPLE = [
@@ -39,3 +40,16 @@ def test_every_violin_part_of_the_sample_plays(work: str) -> None:
     for outcome in outcomes:
         assert outcome.kind == "ok", outcome
         assert outcome.notes > 0 and outcome.frames > 0
+
+
+@pytest.mark.xfail(
+    strict=True,
+    raises=ValueError,
+    reason="found by the sweep: the fingering search gives the third finger to two notes of"
+    " one chord on strings that are not neighbours (C4 on the G string, D#5 on the A"
+    " string), which the motion's timeline refuses",
+)
+def test_clara_schumanns_trio_chord_in_measure_57_plays() -> None:
+    measure = corpus.parse("schumann_clara/opus17/movement3.xml").measures(57, 57)
+    score = violinhand.load_score(measure, part=0)
+    violinhand.animate(score, fps=10, mode="optimize", progress=False)
