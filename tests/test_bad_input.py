@@ -786,6 +786,14 @@ def _cli(capsys: pytest.CaptureFixture[str], argv: list[str]) -> tuple[int, list
         (["render", "{tmp}/missing.usda", "-o", "{tmp}/out.txt"], "must end in one of"),
         (["render", "{tmp}/s.usda", "-o", "{tmp}/o.png", "--samples", "0"], "samples"),
         (["render", "{tmp}/s.usda", "-o", "{tmp}/o.png", "--resolution", "9x9"], "resolution"),
+        (["train", "-o", "{tmp}/w.npz", "--samples", "0"], "samples"),
+        (["train", "-o", "{tmp}/w.npz", "--epochs", "-1"], "epochs"),
+        (["train", "-o", "{tmp}/w.npz", "--samples", "many"], "invalid int value"),
+        (["train", "-o", "{tmp}/nowhere/w.npz", "--samples", "10"], "does not exist"),
+        (["train", "-o", "{tmp}/w.txt", "--samples", "10"], "must end in one of"),
+        (["train", "-o", "{tmp}/w.npz", "--loss-curve", "{tmp}/c.jpg"], "must end in one of"),
+        (["train", "-o", "{tmp}/w.npz", "--examples", "{tmp}/missing.npz"], "missing.npz"),
+        (["train", "-o", "{tmp}/w.npz", "--networks", "big"], "invalid choice"),
         (["frobnicate"], "invalid choice"),
     ],
 )
@@ -1126,3 +1134,126 @@ def test_ctrl_c_stops_the_animate_command_with_status_130_and_no_file(tmp_path: 
     assert process.returncode == cli.EXIT_INTERRUPTED
     assert (seen + rest).decode().rstrip().endswith("violinhand: interrupted")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["scales.musicxml"]
+
+
+# ---------------------------------------------------------------------------------------
+# The wrist networks' bindings
+
+NETWORKS = violinhand.load_wrist_networks()
+ONE_STOP = np.tile(_STOP.pad_target, (1, 4, 1))
+INDEX_DOWN = np.array([[True, False, False, False]])
+EXAMPLE_ARRAYS = {
+    "targets": ONE_STOP,
+    "constrained": INDEX_DOWN,
+    "string": np.full((1, 4), 2),
+    "state": np.array([[3, 0, 0, 0]]),
+    "hand_position_x_m": np.array([_STOP.x_m]),
+    "wrist": np.zeros((1, 6)),
+    "g": np.zeros(1),
+}
+NETWORK_CALLS: dict[str, Callable[..., Any]] = {
+    "WristNetworks.predict": lambda targets=ONE_STOP, constrained=INDEX_DOWN: NETWORKS.predict(
+        targets, constrained
+    ),
+    "WristExampleSet.from_arrays": lambda **changes: _core.WristExampleSet.from_arrays(
+        {**EXAMPLE_ARRAYS, **changes}
+    ),
+}
+BAD_FLAGS = {
+    "text": "down",
+    "strings": np.full((1, 4), "1"),
+    "two": np.full((1, 4), 2),
+    "half": np.full((1, 4), 0.5),
+    "nan": np.full((1, 4), np.nan),
+    "none": None,
+}
+
+
+@pytest.mark.parametrize("name", NETWORK_CALLS)
+def test_network_calls_with_valid_arguments_give_finite_outputs(name: str) -> None:
+    result = NETWORK_CALLS[name]()
+    if isinstance(result, np.ndarray):
+        assert np.all(np.isfinite(result))
+
+
+@pytest.mark.parametrize("name", NETWORK_CALLS)
+@pytest.mark.parametrize("bad", BAD_FLAGS)
+def test_constrained_flags_must_be_booleans(name: str, bad: str) -> None:
+    with pytest.raises(ValueError, match="constrained"):
+        NETWORK_CALLS[name](constrained=BAD_FLAGS[bad])
+    with pytest.raises(ValueError, match="constrained"):
+        flags = BAD_FLAGS[bad]
+        _core.wrist_network_member(flags[0] if isinstance(flags, np.ndarray) else flags)
+
+
+@pytest.mark.parametrize("name", NETWORK_CALLS)
+@pytest.mark.parametrize("kind", ["str", "complex", "bool", "object", "ragged", "text"])
+def test_network_targets_of_a_wrong_dtype_are_refused_by_name(name: str, kind: str) -> None:
+    with pytest.raises(ValueError, match="targets"):
+        NETWORK_CALLS[name](targets=_bad_dtypes(ONE_STOP)[kind])
+
+
+@pytest.mark.parametrize(
+    ("key", "value"),
+    [
+        ("string", np.full((1, 4), 2.5)),
+        ("state", np.full((1, 4), "sound")),
+        ("state", np.full((1, 4), 9)),
+        ("hand_position_x_m", np.array([np.inf])),
+        ("wrist", np.zeros((1, 5))),
+        ("g", np.array(["low"])),
+    ],
+)
+def test_example_arrays_are_checked_by_key(key: str, value: Any) -> None:
+    with pytest.raises(ValueError, match=key):
+        _core.WristExampleSet.from_arrays({**EXAMPLE_ARRAYS, key: value})
+    missing = {k: v for k, v in EXAMPLE_ARRAYS.items() if k != key}
+    with pytest.raises(ValueError, match=key):
+        _core.WristExampleSet.from_arrays(missing)
+
+
+@pytest.mark.parametrize(
+    ("argument", "value"),
+    [
+        ("wrist_position", np.full((1, 3), np.nan)),
+        ("wrist_orientation", np.full((1, 4), "1")),
+        ("finger_angles", np.zeros((1, 4, 3))),
+        ("thumb_angles", [[0.0, 0.1], [0.2]]),
+    ],
+)
+def test_network_comparison_poses_are_checked_by_name(argument: str, value: Any) -> None:
+    notes = {
+        "onset_s": np.array([0.0]),
+        "duration_s": np.array([0.5]),
+        "pitch": np.array([73]),
+        "string": np.array([2]),
+        "finger": np.array([2]),
+        "position": np.array([1]),
+        "hand_frame": np.array([-1]),
+    }
+    poses = {
+        "wrist_position": np.zeros((1, 3)),
+        "wrist_orientation": np.tile(IDENTITY, (1, 1)),
+        "finger_angles": np.zeros((1, 4, 4)),
+        "thumb_angles": np.zeros((1, 4)),
+    }
+    with pytest.raises(ValueError, match=argument):
+        _core.compare_network_wrists(
+            NETWORKS,
+            notes,
+            **{**poses, argument: value},
+            fps=60.0,
+            hand=HAND,
+            violin=violinhand.Violin(),
+            training=_core.WristExampleOptions(),
+        )
+    with pytest.raises(ValueError, match="pitch"):
+        _core.compare_network_wrists(
+            NETWORKS,
+            {**notes, "pitch": np.array([73.5])},
+            **poses,
+            fps=60.0,
+            hand=HAND,
+            violin=violinhand.Violin(),
+            training=_core.WristExampleOptions(),
+        )

@@ -50,6 +50,63 @@ IntArray Ints(const IntArg& arg, const char* name) {
   return out;
 }
 
+IntArray Flags(const BoolArg& arg, const char* name) {
+  const py::array array = py::array::ensure(arg.value);
+  // Bools as they are; anything else must be whole numbers 0 or 1.
+  const IntArray values = array && array.dtype().kind() == 'b' ? IntArray::ensure(array)
+                                                               : Ints(IntArg{arg.value}, name);
+  const int* v = values.data();
+  for (py::ssize_t i = 0; i < values.size(); ++i) {
+    if (v[i] != 0 && v[i] != 1) {
+      throw std::invalid_argument(std::string(name) + " must hold booleans, got " +
+                                  std::to_string(v[i]) + " at flat index " + std::to_string(i));
+    }
+  }
+  return values;
+}
+
+std::vector<int> IntColumn(const IntArg& arg, const char* name, py::ssize_t notes) {
+  const IntArray array = Ints(arg, name);
+  RequireShape(array, name, {notes}, "(M,) like pitch");
+  return std::vector<int>(array.data(), array.data() + array.size());
+}
+
+std::vector<double> DoubleColumn(const DoubleArg& arg, const char* name, py::ssize_t notes) {
+  const DoubleArray array = Doubles(arg, name);
+  RequireShape(array, name, {notes}, "(M,) like pitch");
+  RequireFinite(array, name);
+  return std::vector<double>(array.data(), array.data() + array.size());
+}
+
+py::object Item(const py::dict& d, const char* dict_name, const char* key) {
+  if (!d.contains(key)) {
+    throw std::invalid_argument(std::string(dict_name) + " must have the key '" + key + "'");
+  }
+  return d[key];
+}
+
+DoubleArray DictDoubles(const py::dict& d, const char* dict_name, const char* key,
+                        const std::vector<py::ssize_t>& shape, const char* shape_text) {
+  DoubleArray a = Doubles(DoubleArg{Item(d, dict_name, key)}, key);
+  RequireShape(a, key, shape, shape_text);
+  RequireFinite(a, key);
+  return a;
+}
+
+IntArray DictInts(const py::dict& d, const char* dict_name, const char* key,
+                  const std::vector<py::ssize_t>& shape, const char* shape_text) {
+  IntArray a = Ints(IntArg{Item(d, dict_name, key)}, key);
+  RequireShape(a, key, shape, shape_text);
+  return a;
+}
+
+IntArray DictFlags(const py::dict& d, const char* dict_name, const char* key,
+                   const std::vector<py::ssize_t>& shape, const char* shape_text) {
+  IntArray a = Flags(BoolArg{Item(d, dict_name, key)}, key);
+  RequireShape(a, key, shape, shape_text);
+  return a;
+}
+
 double RequireFinite(double value, const char* name) {
   if (!std::isfinite(value)) {
     throw std::invalid_argument(std::string(name) + " must be finite, got " +
@@ -68,15 +125,15 @@ std::string ShapeText(const py::array& array) {
   return text.str();
 }
 
-void RequireShape(const py::array& array, const char* name, const std::vector<py::ssize_t>& expected,
-                  const char* expected_text) {
+void RequireShape(const py::array& array, const char* name,
+                  const std::vector<py::ssize_t>& expected, const char* expected_text) {
   bool ok = array.ndim() == static_cast<py::ssize_t>(expected.size());
   for (size_t i = 0; ok && i < expected.size(); ++i) {
     ok = expected[i] < 0 || array.shape(i) == expected[i];
   }
   if (!ok) {
-    throw std::invalid_argument(std::string(name) + " must have shape " + expected_text +
-                                ", got " + ShapeText(array));
+    throw std::invalid_argument(std::string(name) + " must have shape " + expected_text + ", got " +
+                                ShapeText(array));
   }
 }
 
@@ -120,18 +177,20 @@ glm::dquat UnitQuaternion(const double* wxyz, const char* name, py::ssize_t inde
   const glm::dquat q(wxyz[0], wxyz[1], wxyz[2], wxyz[3]);
   const double length = glm::length(q);
   if (!(std::abs(length - 1.0) <= 1e-6)) {
-    throw std::invalid_argument(std::string(name) + " must hold unit quaternions (w, x, y, z), got length " +
+    throw std::invalid_argument(std::string(name) +
+                                " must hold unit quaternions (w, x, y, z), got length " +
                                 std::to_string(length) + " at index " + std::to_string(index));
   }
   return q / length;
 }
 
-py::ssize_t BatchSize(const py::array& array, const char* name, const std::vector<py::ssize_t>& item,
-                      const char* expected_text) {
+py::ssize_t BatchSize(const py::array& array, const char* name,
+                      const std::vector<py::ssize_t>& item, const char* expected_text) {
   const py::ssize_t ndim = array.ndim();
   const py::ssize_t item_ndim = static_cast<py::ssize_t>(item.size());
   bool ok = ndim == item_ndim || ndim == item_ndim + 1;
-  for (py::ssize_t i = 0; ok && i < item_ndim; ++i) ok = array.shape(ndim - item_ndim + i) == item[i];
+  for (py::ssize_t i = 0; ok && i < item_ndim; ++i)
+    ok = array.shape(ndim - item_ndim + i) == item[i];
   if (!ok) {
     throw std::invalid_argument(std::string(name) + " must have shape " + expected_text + ", got " +
                                 ShapeText(array));
@@ -144,8 +203,9 @@ py::ssize_t SameBatch(const std::vector<std::pair<const char*, py::ssize_t>>& si
   for (const auto& size : sizes) {
     if (size.second < 0) continue;
     if (first && first->second != size.second) {
-      throw std::invalid_argument(std::string(first->first) + " has N = " + std::to_string(first->second) +
-                                  " but " + size.first + " has N = " + std::to_string(size.second));
+      throw std::invalid_argument(std::string(first->first) +
+                                  " has N = " + std::to_string(first->second) + " but " +
+                                  size.first + " has N = " + std::to_string(size.second));
     }
     if (!first) first = &size;
   }

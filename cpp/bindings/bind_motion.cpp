@@ -12,22 +12,6 @@ namespace violinhand::bindings {
 
 namespace {
 
-// A (M,) array argument as a vector, converted by name (a wrong dtype, a fractional or
-// oversized integer, NaN or infinity is a ValueError naming it), its length checked against
-// the notes'.
-std::vector<int> IntColumn(const IntArg& arg, const char* name, py::ssize_t notes) {
-  const IntArray array = Ints(arg, name);
-  RequireShape(array, name, {notes}, "(M,) like pitch");
-  return std::vector<int>(array.data(), array.data() + array.size());
-}
-
-std::vector<double> DoubleColumn(const DoubleArg& arg, const char* name, py::ssize_t notes) {
-  const DoubleArray array = Doubles(arg, name);
-  RequireShape(array, name, {notes}, "(M,) like pitch");
-  RequireFinite(array, name);
-  return std::vector<double>(array.data(), array.data() + array.size());
-}
-
 template <typename T>
 py::array_t<T> Empty(std::vector<py::ssize_t> shape) {
   return py::array_t<T>(shape);

@@ -12,50 +12,6 @@ namespace violinhand::bindings {
 
 namespace {
 
-py::object Item(const py::dict& d, const char* dict_name, const char* key) {
-  if (!d.contains(key)) {
-    throw std::invalid_argument(std::string(dict_name) + " must have the key '" + key + "'");
-  }
-  return d[key];
-}
-
-// Entries of a dict argument, by key: arrays with their dtype, shape and finiteness checked,
-// flags as bools (or 0/1), numbers finite.
-DoubleArray DictDoubles(const py::dict& d, const char* dict_name, const char* key,
-                        const std::vector<py::ssize_t>& shape, const char* shape_text) {
-  DoubleArray a = Doubles(DoubleArg{Item(d, dict_name, key)}, key);
-  RequireShape(a, key, shape, shape_text);
-  RequireFinite(a, key);
-  return a;
-}
-
-IntArray DictInts(const py::dict& d, const char* dict_name, const char* key,
-                  const std::vector<py::ssize_t>& shape, const char* shape_text) {
-  IntArray a = Ints(IntArg{Item(d, dict_name, key)}, key);
-  RequireShape(a, key, shape, shape_text);
-  return a;
-}
-
-std::vector<bool> DictFlags(const py::dict& d, const char* dict_name, const char* key,
-                            py::ssize_t size, const char* shape_text) {
-  const py::object item = Item(d, dict_name, key);
-  const py::array array = py::array::ensure(item);
-  // Bools as they are; anything else must be whole numbers 0 or 1.
-  const IntArray values =
-      array && array.dtype().kind() == 'b' ? IntArray::ensure(array) : Ints(IntArg{item}, key);
-  RequireShape(values, key, {size}, shape_text);
-  std::vector<bool> flags(size);
-  for (py::ssize_t i = 0; i < size; ++i) {
-    const int v = values.at(i);
-    if (v != 0 && v != 1) {
-      throw std::invalid_argument(std::string(key) + " must hold booleans, got " +
-                                  std::to_string(v) + " at index " + std::to_string(i));
-    }
-    flags[i] = v == 1;
-  }
-  return flags;
-}
-
 double DictNumber(const py::dict& d, const char* dict_name, const char* key) {
   const py::object item = Item(d, dict_name, key);
   if (!py::isinstance<py::float_>(item) && !py::isinstance<py::int_>(item)) {
@@ -71,8 +27,7 @@ FrameTargets ToTargets(const py::dict& d) {
   FrameTargets t;
   const IntArray state = DictInts(d, "targets", "state", {kFingerCount}, "(4,)");
   const IntArray string = DictInts(d, "targets", "string", {kFingerCount}, "(4,)");
-  const std::vector<bool> constrained =
-      DictFlags(d, "targets", "pad_constrained", kFingerCount, "(4,)");
+  const IntArray constrained = DictFlags(d, "targets", "pad_constrained", {kFingerCount}, "(4,)");
   const DoubleArray target = DictDoubles(d, "targets", "target", {kFingerCount, 3}, "(4, 3)");
   for (int f = 0; f < kFingerCount; ++f) {
     const int s = state.at(f);
@@ -82,7 +37,7 @@ FrameTargets ToTargets(const py::dict& d) {
     }
     t.state[f] = static_cast<FingerState>(s);
     t.string[f] = string.at(f);
-    t.pad_constrained[f] = constrained[f];
+    t.pad_constrained[f] = constrained.at(f) == 1;
     t.target[f] = glm::dvec3(target.at(f, 0), target.at(f, 1), target.at(f, 2));
   }
   t.hand_position_x_m = DictNumber(d, "targets", "hand_position_x_m");

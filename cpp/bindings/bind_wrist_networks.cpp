@@ -15,8 +15,8 @@ namespace {
 
 using BoolArray = py::array_t<bool, py::array::c_style | py::array::forcecast>;
 
-// Frames of pad targets (N, 4, 3) with their constrained flags (N, 4).
-std::vector<FrameTargets> ToFrames(const DoubleArray& targets, const BoolArray& constrained) {
+// Frames of pad targets (N, 4, 3) with their constrained flags (N, 4), checked.
+std::vector<FrameTargets> ToFrames(const DoubleArray& targets, const IntArray& constrained) {
   RequireShape(targets, "targets", {-1, kFingerCount, 3}, "(N, 4, 3)");
   RequireShape(constrained, "constrained", {targets.shape(0), kFingerCount}, "(N, 4)");
   RequireFinite(targets, "targets");
@@ -25,8 +25,8 @@ std::vector<FrameTargets> ToFrames(const DoubleArray& targets, const BoolArray& 
   const auto c = constrained.unchecked<2>();
   for (py::ssize_t n = 0; n < targets.shape(0); ++n) {
     for (int f = 0; f < kFingerCount; ++f) {
-      frames[n].pad_constrained[f] = c(n, f);
-      frames[n].state[f] = c(n, f) ? FingerState::kSound : FingerState::kIdle;
+      frames[n].pad_constrained[f] = c(n, f) == 1;
+      frames[n].state[f] = c(n, f) == 1 ? FingerState::kSound : FingerState::kIdle;
       frames[n].target[f] = glm::dvec3(t(n, f, 0), t(n, f, 1), t(n, f, 2));
     }
   }
@@ -47,9 +47,10 @@ WristNetworks FromNetworks(const py::dict& networks, const std::string& kind) {
   return WristNetworks::FromNamed(named, WristNetworkKindFromName(kind));
 }
 
-DoubleArray Predict(const WristNetworks& networks, const DoubleArray& targets,
-                    const BoolArray& constrained) {
-  const std::vector<FrameTargets> frames = ToFrames(targets, constrained);
+DoubleArray Predict(const WristNetworks& networks, const DoubleArg& targets,
+                    const BoolArg& constrained) {
+  const std::vector<FrameTargets> frames =
+      ToFrames(Doubles(targets, "targets"), Flags(constrained, "constrained"));
   DoubleArray out(
       {static_cast<py::ssize_t>(frames.size()), static_cast<py::ssize_t>(kWristParameterCount)});
   double* o = out.mutable_data();
@@ -114,26 +115,18 @@ py::dict ExampleArrays(const WristExampleSet& set) {
 
 // The inverse of ExampleArrays (the counts of sampled and infeasible frames are not kept).
 WristExampleSet ExamplesFromArrays(const py::dict& arrays) {
-  const auto item = [&](const char* key) {
-    if (!arrays.contains(key))
-      throw std::invalid_argument(std::string("arrays has no '") + key + "'");
-    return arrays[key];
-  };
-  const DoubleArray targets = py::cast<DoubleArray>(item("targets"));
-  const BoolArray constrained = py::cast<BoolArray>(item("constrained"));
-  std::vector<FrameTargets> frames = ToFrames(targets, constrained);
+  const DoubleArray targets =
+      DictDoubles(arrays, "arrays", "targets", {-1, kFingerCount, 3}, "(N, 4, 3)");
   const py::ssize_t n = targets.shape(0);
-  const IntArray strings = py::cast<IntArray>(item("string"));
-  const IntArray states = py::cast<IntArray>(item("state"));
-  const DoubleArray hand_x = py::cast<DoubleArray>(item("hand_position_x_m"));
-  const DoubleArray wrist = py::cast<DoubleArray>(item("wrist"));
-  const DoubleArray g = py::cast<DoubleArray>(item("g"));
-  RequireShape(strings, "string", {n, kFingerCount}, "(N, 4)");
-  RequireShape(states, "state", {n, kFingerCount}, "(N, 4)");
-  RequireShape(hand_x, "hand_position_x_m", {n}, "(N,)");
-  RequireShape(wrist, "wrist", {n, kWristParameterCount}, "(N, 6)");
-  RequireShape(g, "g", {n}, "(N,)");
-  for (const DoubleArray* a : {&hand_x, &wrist, &g}) RequireFinite(*a, "arrays");
+  const IntArray constrained =
+      DictFlags(arrays, "arrays", "constrained", {n, kFingerCount}, "(N, 4)");
+  std::vector<FrameTargets> frames = ToFrames(targets, constrained);
+  const IntArray strings = DictInts(arrays, "arrays", "string", {n, kFingerCount}, "(N, 4)");
+  const IntArray states = DictInts(arrays, "arrays", "state", {n, kFingerCount}, "(N, 4)");
+  const DoubleArray hand_x = DictDoubles(arrays, "arrays", "hand_position_x_m", {n}, "(N,)");
+  const DoubleArray wrist =
+      DictDoubles(arrays, "arrays", "wrist", {n, kWristParameterCount}, "(N, 6)");
+  const DoubleArray g = DictDoubles(arrays, "arrays", "g", {n}, "(N,)");
   WristExampleSet set;
   set.examples.resize(n);
   for (py::ssize_t k = 0; k < n; ++k) {
@@ -194,33 +187,25 @@ py::dict SummaryArrays(const WristTrainSummary& summary) {
 }
 
 std::vector<FingeredNote> ToNotes(const py::dict& notes) {
-  const auto column = [&](const char* key) {
-    if (!notes.contains(key))
-      throw std::invalid_argument(std::string("notes has no '") + key + "'");
-    return notes[key];
-  };
-  const DoubleArray onset = py::cast<DoubleArray>(column("onset_s"));
+  const auto column = [&](const char* key) { return Item(notes, "notes", key); };
+  const DoubleArray onset = DictDoubles(notes, "notes", "onset_s", {-1}, "(M,)");
   const py::ssize_t m = onset.size();
-  const DoubleArray duration = py::cast<DoubleArray>(column("duration_s"));
-  const IntArray pitch = py::cast<IntArray>(column("pitch"));
-  const IntArray string = py::cast<IntArray>(column("string"));
-  const IntArray finger = py::cast<IntArray>(column("finger"));
-  const IntArray position = py::cast<IntArray>(column("position"));
-  const IntArray frame = py::cast<IntArray>(column("hand_frame"));
-  for (const py::array* a : std::initializer_list<const py::array*>{&duration, &pitch, &string,
-                                                                    &finger, &position, &frame}) {
-    if (a->size() != m) throw std::invalid_argument("the notes' columns must have one length");
-  }
+  const auto duration = DoubleColumn(DoubleArg{column("duration_s")}, "duration_s", m);
+  const auto pitch = IntColumn(IntArg{column("pitch")}, "pitch", m);
+  const auto string = IntColumn(IntArg{column("string")}, "string", m);
+  const auto finger = IntColumn(IntArg{column("finger")}, "finger", m);
+  const auto position = IntColumn(IntArg{column("position")}, "position", m);
+  const auto frame = IntColumn(IntArg{column("hand_frame")}, "hand_frame", m);
   std::vector<FingeredNote> out(m);
   for (py::ssize_t j = 0; j < m; ++j) {
     FingeredNote& n = out[j];
     n.onset_s = onset.at(j);
-    n.duration_s = duration.at(j);
-    n.pitch_midi = pitch.at(j);
-    n.string = string.at(j);
-    n.finger = finger.at(j);
-    n.position = position.at(j);
-    n.hand_frame = frame.at(j);
+    n.duration_s = duration[j];
+    n.pitch_midi = pitch[j];
+    n.string = string[j];
+    n.finger = finger[j];
+    n.position = position[j];
+    n.hand_frame = frame[j];
   }
   return out;
 }
@@ -233,10 +218,10 @@ std::vector<HandPose> ToPoses(const DoubleArray& wrist_position,
   RequireShape(wrist_orientation, "wrist_orientation", {n, 4}, "(N, 4)");
   RequireShape(finger_angles, "finger_angles", {n, kFingerCount, kAnglesPerDigit}, "(N, 4, 4)");
   RequireShape(thumb_angles, "thumb_angles", {n, kAnglesPerDigit}, "(N, 4)");
-  for (const DoubleArray* a :
-       {&wrist_position, &wrist_orientation, &finger_angles, &thumb_angles}) {
-    RequireFinite(*a, "poses");
-  }
+  RequireFinite(wrist_position, "wrist_position");
+  RequireFinite(wrist_orientation, "wrist_orientation");
+  RequireFinite(finger_angles, "finger_angles");
+  RequireFinite(thumb_angles, "thumb_angles");
   std::vector<HandPose> poses(n);
   for (py::ssize_t i = 0; i < n; ++i) {
     HandPose& pose = poses[i];
@@ -301,10 +286,11 @@ py::dict ComparisonArrays(const std::vector<NetworkWristComparison>& rows) {
 void BindWristNetworks(py::module_& m) {
   m.def(
       "wrist_network_member",
-      [](const BoolArray& constrained) {
+      [](const BoolArg& flags) {
+        const IntArray constrained = Flags(flags, "constrained");
         RequireShape(constrained, "constrained", {kFingerCount}, "(4,)");
         std::array<bool, kFingerCount> c{};
-        for (int f = 0; f < kFingerCount; ++f) c[f] = constrained.at(f);
+        for (int f = 0; f < kFingerCount; ++f) c[f] = constrained.at(f) == 1;
         return WristNetworkMember(c);
       },
       py::arg("constrained"),
@@ -438,14 +424,16 @@ void BindWristNetworks(py::module_& m) {
 
   m.def(
       "compare_network_wrists",
-      [](const WristNetworks& networks, const py::dict& notes, const DoubleArray& wrist_position,
-         const DoubleArray& wrist_orientation, const DoubleArray& finger_angles,
-         const DoubleArray& thumb_angles, double fps, const HandModel& hand,
+      [](const WristNetworks& networks, const py::dict& notes, const DoubleArg& wrist_position,
+         const DoubleArg& wrist_orientation, const DoubleArg& finger_angles,
+         const DoubleArg& thumb_angles, double fps, const HandModel& hand,
          const ViolinModel& violin, const WristExampleOptions& training,
          const std::function<void(int, int)>& progress) {
         const std::vector<FingeredNote> fingered = ToNotes(notes);
         const std::vector<HandPose> poses =
-            ToPoses(wrist_position, wrist_orientation, finger_angles, thumb_angles);
+            ToPoses(Doubles(wrist_position, "wrist_position"),
+                    Doubles(wrist_orientation, "wrist_orientation"),
+                    Doubles(finger_angles, "finger_angles"), Doubles(thumb_angles, "thumb_angles"));
         const auto callback = WithGil(progress);
         std::vector<NetworkWristComparison> rows;
         {

@@ -7,13 +7,12 @@
 
 #include <array>
 #include <cmath>
+#include <glm/glm.hpp>
+#include <glm/gtc/quaternion.hpp>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <glm/glm.hpp>
-#include <glm/gtc/quaternion.hpp>
 
 namespace violinhand::bindings {
 
@@ -32,6 +31,7 @@ struct ArrayArg {
 };
 using DoubleArg = ArrayArg<double>;
 using IntArg = ArrayArg<int>;
+using BoolArg = ArrayArg<bool>;
 
 void BindViolin(py::module_& m);
 void BindMlp(py::module_& m);
@@ -53,6 +53,27 @@ DoubleArray Doubles(const DoubleArg& arg, const char* name);
 /// whole numbers; every value must fit an int. std::invalid_argument naming `name` otherwise.
 IntArray Ints(const IntArg& arg, const char* name);
 
+/// `arg` as a C-contiguous int array of 0 and 1: a bool dtype, or whole numbers 0 or 1.
+/// std::invalid_argument naming `name` otherwise.
+IntArray Flags(const BoolArg& arg, const char* name);
+
+/// A (M,) per-note array argument as a vector, converted by name (a wrong dtype, a fractional
+/// or oversized integer, NaN or infinity is a ValueError naming it), its length checked
+/// against the notes'.
+std::vector<int> IntColumn(const IntArg& arg, const char* name, py::ssize_t notes);
+std::vector<double> DoubleColumn(const DoubleArg& arg, const char* name, py::ssize_t notes);
+
+/// The entry `key` of a dict argument `dict_name`; std::invalid_argument if it is missing.
+py::object Item(const py::dict& d, const char* dict_name, const char* key);
+
+/// Entries of a dict argument, by key, with their dtype and shape checked (numbers finite).
+DoubleArray DictDoubles(const py::dict& d, const char* dict_name, const char* key,
+                        const std::vector<py::ssize_t>& shape, const char* shape_text);
+IntArray DictInts(const py::dict& d, const char* dict_name, const char* key,
+                  const std::vector<py::ssize_t>& shape, const char* shape_text);
+IntArray DictFlags(const py::dict& d, const char* dict_name, const char* key,
+                   const std::vector<py::ssize_t>& shape, const char* shape_text);
+
 /// Throws std::invalid_argument naming `name` unless `value` is finite.
 double RequireFinite(double value, const char* name);
 
@@ -61,8 +82,8 @@ std::string ShapeText(const py::array& array);
 
 /// Throws std::invalid_argument unless `array` has `ndim` dimensions whose sizes match
 /// `expected` (-1 = any size); `expected_text` is what the message says, e.g. "(N, 3)".
-void RequireShape(const py::array& array, const char* name, const std::vector<py::ssize_t>& expected,
-                  const char* expected_text);
+void RequireShape(const py::array& array, const char* name,
+                  const std::vector<py::ssize_t>& expected, const char* expected_text);
 
 /// Throws std::invalid_argument if any element is NaN or infinite.
 void RequireFinite(const DoubleArray& array, const char* name);
@@ -82,8 +103,8 @@ glm::dquat UnitQuaternion(const double* wxyz, const char* name, py::ssize_t inde
 
 /// Leading batch size of `array`: -1 when it has exactly the shape `item`, N when it is
 /// (N, *item); otherwise std::invalid_argument with `expected_text`, e.g. "(3,) or (N, 3)".
-py::ssize_t BatchSize(const py::array& array, const char* name, const std::vector<py::ssize_t>& item,
-                      const char* expected_text);
+py::ssize_t BatchSize(const py::array& array, const char* name,
+                      const std::vector<py::ssize_t>& item, const char* expected_text);
 
 /// The common N of the batched arguments (sizes >= 0; -1 = not batched), -1 if none is;
 /// std::invalid_argument naming two arguments whose N differ.
