@@ -9,6 +9,7 @@ from music21 import corpus
 
 import violinhand
 from corpus_sweep import candidate_works, is_violin_part, sweep_work
+from test_chords import assert_fingering_holds_its_chords, assert_plays_its_chords, chords_of
 
 SAMPLE = [
     "bach/bwv248.42-4.mxl",
@@ -42,14 +43,11 @@ def test_every_violin_part_of_the_sample_plays(work: str) -> None:
         assert outcome.notes > 0 and outcome.frames > 0
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=ValueError,
-    reason="found by the sweep: the fingering search gives the third finger to two notes of"
-    " one chord on strings that are not neighbours (C4 on the G string, D#5 on the A"
-    " string), which the motion's timeline refuses",
-)
 def test_clara_schumanns_trio_chord_in_measure_57_plays() -> None:
+    # Found by the sweep: the chord C4 A4 D#5 was fingered with the third finger on both the
+    # G and the A string, which the motion's timeline refuses.
     measure = corpus.parse("schumann_clara/opus17/movement3.xml").measures(57, 57)
     score = violinhand.load_score(measure, part=0)
-    violinhand.animate(score, fps=10, mode="optimize", progress=False)
+    assert any(len(members) == 3 for members in chords_of(score))
+    assert_fingering_holds_its_chords(violinhand.finger(score))
+    assert_plays_its_chords(score, violinhand.animate(score, fps=10, progress=False))

@@ -206,25 +206,37 @@ def test_random_playable_scores(score: Score) -> None:
     fingering = finger(score)
     dp = finger(score, method="dynamic_programming")
     assert fingering.total_cost == pytest.approx(dp.total_cost, rel=1e-9, abs=1e-9)
-    for i in range(len(score)):
-        s, f, frame = int(fingering.string[i]), int(fingering.finger[i]), int(fingering.frame[i])
-        semitones = int(score.pitch[i]) - OPEN_PITCH[s]
+    assert_every_note_sounds_its_pitch(
+        score.pitch, fingering.string, fingering.finger, fingering.frame, fingering.position
+    )
+
+
+def assert_every_note_sounds_its_pitch(
+    pitch: np.ndarray,
+    string: np.ndarray,
+    finger: np.ndarray,
+    frame: np.ndarray,
+    position: np.ndarray,
+) -> None:
+    """Open pitch + stop = pitch, and each finger fits the position: its pad lies within the
+    finger's reach of its place in the hand frame (first position's natural places scaled
+    by the frame's semitone), on its own side of its neighbours. (N,) arrays in score order."""
+    for i in range(len(pitch)):
+        s, f, frame_i = int(string[i]), int(finger[i]), int(frame[i])
+        semitones = int(pitch[i]) - OPEN_PITCH[s]
         assert semitones >= 0
-        assert (f == 0) == (semitones == 0)  # open pitch + stop = pitch
+        assert (f == 0) == (semitones == 0)
         if f > 0:
-            # The finger fits the position: its pad lies within the finger's reach of its
-            # place in the hand frame (first position's natural places scaled by the
-            # frame's semitone), on its own side of its neighbours.
-            semitone = VIOLIN.stop_distance(frame + 1) - VIOLIN.stop_distance(frame)
+            semitone = VIOLIN.stop_distance(frame_i + 1) - VIOLIN.stop_distance(frame_i)
             scale = semitone / (VIOLIN.stop_distance(3) - VIOLIN.stop_distance(2))
             natural = scale * SPAN.natural_m
-            offset = VIOLIN.stop_distance(semitones) - VIOLIN.stop_distance(frame)
+            offset = VIOLIN.stop_distance(semitones) - VIOLIN.stop_distance(frame_i)
             offset -= natural[f - 1]
             if f == 1:
                 assert -SPAN.max_back_m[0] - 1e-9 <= offset <= natural[1]
             else:
                 assert -natural[f - 1] <= offset <= SPAN.max_forward_m[f - 1] + 1e-9
-        assert fingering.position[i] == violinhand._core.position_number(frame)
+        assert position[i] == violinhand._core.position_number(frame_i)
 
 
 def test_cli_prints_the_table_and_writes_the_fingered_score(

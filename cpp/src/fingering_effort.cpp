@@ -1,7 +1,9 @@
 // The fingering effort model: the hand's span, the candidates of every note and the costs of
 // the graph the solvers in fingering_search.cpp run over.
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <glm/gtc/quaternion.hpp>
 #include <stdexcept>
 #include <string>
@@ -23,6 +25,13 @@ constexpr int kFirstPositionFrame = 2;
 constexpr double kShortestIoiS = 0.02;
 // Below this the travel time of a shift is taken as this: a shift needs some time.
 constexpr double kShortestTravelS = 1e-3;
+
+// A finger's bit in Candidate::chord_fingers; an open string holds no finger.
+constexpr uint8_t FingerBit(int finger) {
+  return finger == kOpenString ? 0 : static_cast<uint8_t>(1u << finger);
+}
+// Sets of fingers 1..4 as bits.
+constexpr int kFingerSets = 1 << (kLastFinger + 1);
 
 void RequireNonNegative(double value, const char* name) {
   if (!(value >= 0.0) || !std::isfinite(value)) {
@@ -363,6 +372,9 @@ void FingeringGraph::BuildEdges(const std::vector<FingeringNote>& notes,
     k += 2;
   }
   for (Edge& edge : edges_) edge.held_together = edge.held_together || edge.broken_pair;
+  for (int k = 0; k + 2 < n; ++k) {
+    edges_[k].carries_chord_fingers = edges_[k].chord && edges_[k + 1].chord;
+  }
 }
 
 void FingeringGraph::BuildCandidates(const std::vector<FingeringNote>& notes,
@@ -412,6 +424,27 @@ void FingeringGraph::BuildCandidates(const std::vector<FingeringNote>& notes,
     if (k > 0) {
       for (int c = offsets_[k - 1]; c < offsets_[k]; ++c) frame_used[candidates_[c].frame] = 1;
     }
+    // A middle note of a chord: a copy of each placement per set of fingers the notes below
+    // it can hold.
+    std::array<uint8_t, kFingerSets> finger_sets{};  // the sets, each once
+    int finger_set_count = 1;
+    if (k > 0 && edges_[k - 1].carries_chord_fingers) {
+      std::array<bool, kFingerSets> seen{};
+      for (int c = offsets_[k - 1]; c < offsets_[k]; ++c) {
+        seen[candidates_[c].chord_fingers | FingerBit(candidates_[c].finger)] = true;
+      }
+      finger_set_count = 0;
+      for (int set = 0; set < kFingerSets; ++set) {
+        if (seen[set]) finger_sets[finger_set_count++] = static_cast<uint8_t>(set);
+      }
+    }
+    const auto add = [&](Candidate& c) {
+      if (!allowed(c)) return;
+      for (int i = 0; i < finger_set_count; ++i) {
+        c.chord_fingers = finger_sets[i];
+        candidates_.push_back(c);
+      }
+    };
     for (int s = 0; s < kStringCount; ++s) {
       const int semitones = note.pitch_midi - model_.violin.open_pitch_midi[s];
       if (semitones < 0 || semitones > highest_semitone_) continue;
@@ -429,7 +462,7 @@ void FingeringGraph::BuildCandidates(const std::vector<FingeringNote>& notes,
           c.frame = frame;
           c.position = PositionNumber(frame);
           c.frame_x_m = frame_x_m_[frame];
-          if (allowed(c)) candidates_.push_back(c);
+          add(c);
         }
         continue;
       }
@@ -452,7 +485,7 @@ void FingeringGraph::BuildCandidates(const std::vector<FingeringNote>& notes,
                     o.beyond_heel_weight_per_cm * 100.0 *
                         std::max(0.0, x_frame - model_.violin.neck_length_m) +
                     (c.position > 1 ? o.outside_first_position_weight : 0.0);
-          if (allowed(c)) candidates_.push_back(c);
+          add(c);
         }
       }
     }
@@ -522,10 +555,15 @@ inline double FingeringGraph::Transition(const Edge& edge, const Candidate& a,
   const bool fifth = same_finger && b.string == a.string + 1 && a.semitones == b.semitones;
   double cost = 0.0;
   if (edge.chord) {
-    // Notes sounding together: strings rising one at a time, one frame for the stopped
-    // notes, distinct fingers except one finger across two strings for a fifth.
+    // Notes sounding together: strings rising one at a time, one frame once a note of the
+    // chord is stopped, distinct fingers except one finger across two neighbouring strings
+    // for a fifth. `held`: the fingers down in the chord up to a; a.chord_fingers those on
+    // the strings below a's, none of them b's neighbour.
     if (b.string != a.string + 1) return kInfiniteEffort;
-    if (both_stopped && a.frame != b.frame) return kInfiniteEffort;
+    const uint8_t held = a.chord_fingers | FingerBit(a.finger);
+    if (b.chord_fingers != (edge.carries_chord_fingers ? held : 0)) return kInfiniteEffort;
+    if (b.finger != kOpenString && held != 0 && a.frame != b.frame) return kInfiniteEffort;
+    if (FingerBit(b.finger) & a.chord_fingers) return kInfiniteEffort;
     if (same_finger && !fifth) return kInfiniteEffort;
   } else {
     cost += CrossingCost(edge, a.string, b.string);

@@ -19,7 +19,7 @@ FingeringModel AdultModel() { return FingeringModel::From(HandModel::Adult(), Vi
 
 // Random note sequences a violinist could meet: melodic steps and leaps over the whole
 // range, rests, tempo from fast to slow, loud and soft, now and then a double stop (two
-// notes a third to an octave apart) or a three-note chord.
+// notes a third to an octave apart) or a chord of three or four notes.
 std::vector<FingeringNote> RandomNotes(std::mt19937& rng, int count) {
   std::uniform_int_distribution<int> interval(-7, 7);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -38,9 +38,35 @@ std::vector<FingeringNote> RandomNotes(std::mt19937& rng, int count) {
       notes.push_back({upper, onset, duration, velocity, chord});
       notes.push_back({pitch, onset, duration, velocity, chord});
       ++chord;
-    } else if (kind < 0.13 && pitch <= 70 && static_cast<int>(notes.size()) + 3 <= count) {
+    } else if (kind < 0.13 && pitch >= 57 && pitch <= 70 &&
+               static_cast<int>(notes.size()) + 3 <= count) {
+      // A fifth and an octave: from A3 up the octave reaches the string two above.
       for (int p : {pitch, pitch + 7, pitch + 12})
         notes.push_back({p, onset, duration, velocity, chord});
+      ++chord;
+    } else if (kind < 0.16 && static_cast<int>(notes.size()) + 4 <= count) {
+      // Three or four notes on consecutive strings as a hand holds them in first position:
+      // each string open or stopped near the place of a finger of its own (semitones up the
+      // string: first finger 1-2, second 3-4, third 4-5, fourth 6), now and then at the
+      // stop of the string below (a fifth, one finger across both); in any order.
+      const int size = unit(rng) < 0.5 ? 3 : 4;
+      const int lowest = static_cast<int>(unit(rng) * (kStringCount - size + 1));
+      const int finger_place[] = {1, 3, 4, 6};
+      std::vector<int> fingers = {1, 2, 3, 4};
+      std::shuffle(fingers.begin(), fingers.end(), rng);
+      std::vector<int> pitches;
+      int stop = 0, next_finger = 0;
+      for (int s = lowest; s < lowest + size; ++s) {
+        const double shape = unit(rng);
+        if (shape < 0.25) {
+          stop = 0;
+        } else if (!(stop > 0 && shape < 0.4)) {
+          stop = std::min(6, finger_place[fingers[next_finger++] - 1] + (unit(rng) < 0.5));
+        }
+        pitches.push_back(ViolinModel().open_pitch_midi[s] + stop);
+      }
+      std::shuffle(pitches.begin(), pitches.end(), rng);
+      for (int p : pitches) notes.push_back({p, onset, duration, velocity, chord});
       ++chord;
     } else {
       notes.push_back({pitch, onset, duration, velocity});
@@ -66,6 +92,38 @@ bool SoundsPitch(const FingeringModel& model, int pitch, int string, int finger,
   const double opening = finger == 1 ? -offset : offset;
   return opening <= model.span.OpeningMax(finger) + 1e-12 &&
          -opening <= model.span.ClosingMax(finger, scale) + 1e-12;
+}
+
+// Whether every chord is fingered as a hand can hold it: lowest note first on strings rising
+// one at a time, every stopped note in one frame, no finger on two notes but one across two
+// neighbouring strings at the same stop (a fifth). Written from the violinist's rule, not
+// from the graph's.
+bool ChordsArePlayable(const std::vector<FingeringNote>& notes, const Fingering& f) {
+  for (size_t start = 0, end = 0; start < notes.size(); start = end) {
+    end = start + 1;
+    while (notes[start].chord >= 0 && end < notes.size() && notes[end].chord == notes[start].chord)
+      ++end;
+    std::vector<int> members;
+    for (size_t i = start; i < end; ++i) members.push_back(static_cast<int>(i));
+    std::sort(members.begin(), members.end(),
+              [&](int a, int b) { return notes[a].pitch_midi < notes[b].pitch_midi; });
+    int frame = -1;
+    for (size_t i = 0; i < members.size(); ++i) {
+      const int a = members[i];
+      if (i > 0 && f.string[a] != f.string[members[i - 1]] + 1) return false;
+      if (f.finger[a] == kOpenString) continue;
+      if (frame >= 0 && f.frame[a] != frame) return false;
+      frame = f.frame[a];
+      for (size_t j = i + 1; j < members.size(); ++j) {
+        const int b = members[j];
+        if (f.finger[b] != f.finger[a]) continue;
+        const bool fifth = j == i + 1 && notes[b].pitch_midi - OpenPitch(f.string[b]) ==
+                                             notes[a].pitch_midi - OpenPitch(f.string[a]);
+        if (!fifth) return false;
+      }
+    }
+  }
+  return true;
 }
 
 // Every path through the graph, by enumeration: total cost and the candidates.
@@ -194,6 +252,7 @@ TEST(Fingering, BestFirstSearchFindsTheDynamicProgrammesOptimum) {
       EXPECT_TRUE(SoundsPitch(model, notes[i].pitch_midi, a.string[i], a.finger[i], a.frame[i]));
       EXPECT_EQ(a.position[i], PositionNumber(a.frame[i]));
     }
+    EXPECT_TRUE(ChordsArePlayable(notes, a)) << "trial " << trial;
   }
 }
 
@@ -277,11 +336,18 @@ TEST(Fingering, ForbiddingAPlacementFindsTheBestOtherOne) {
   for (int i : {0, 7, 19, 39}) {
     const Placement chosen{best.string[i], best.finger[i], best.position[i]};
     const FingeringGraph again(model, notes, {{i, chosen}});
-    const Fingering other = SolveBestFirst(again);
+    FingeringSummary again_summary;
+    const Fingering other = SolveBestFirst(again, &again_summary);
+    // A note only one placement plays (in a chord that fixes it) has nothing else.
+    ASSERT_GE(alternatives[i].size(), 1u);
+    if (alternatives[i].size() == 1) {
+      EXPECT_EQ(again_summary.status, FingeringStatus::kInfeasible) << i;
+      continue;
+    }
+    ASSERT_EQ(again_summary.status, FingeringStatus::kOptimal) << i;
     EXPECT_FALSE(other.string[i] == chosen.string && other.finger[i] == chosen.finger &&
                  other.position[i] == chosen.position);
     // The new optimum is the note's second alternative (exact min-marginals).
-    ASSERT_GE(alternatives[i].size(), 2u);
     EXPECT_NEAR(other.total_cost, alternatives[i][1].total_cost, 1e-9);
   }
   // Forbidding every finger on every string leaves nothing: a status, not an exception.
@@ -335,6 +401,81 @@ TEST(Fingering, ChordsUseRisingNeighbouringStringsAndOneFrame) {
   FingeringSummary summary;
   SolveBestFirst(FingeringGraph(model, clash), &summary);
   EXPECT_EQ(summary.status, FingeringStatus::kInfeasible);
+}
+
+// Every way to finger a chord of three or four notes alone, printed note by note: the graph
+// finds a fingering exactly when a hand can hold it (the violinist's rule of
+// ChordsArePlayable, and a frame from which every stopped note's finger reaches its stop),
+// and the free search's optimum is the cheapest of them.
+TEST(Fingering, ChordsOfThreeAndFourNotesAreFingeredExactlyAsAHandHoldsThem) {
+  const FingeringModel model = AdultModel();
+  // Each chord and whether this hand can hold it at all.
+  const std::vector<std::pair<std::vector<int>, bool>> chords = {
+      {{60, 69, 75}, true},       // C4 A4 D#5 (Clara Schumann, op. 17/iii, measure 57)
+      {{55, 62, 71, 79}, true},   // G3 D4 B4 G5: open, open, stopped, stopped
+      {{57, 64, 71, 78}, false},  // A3 E4 B4 F#5: one stop on all four strings, no finger
+                                  // across three, two fingers never at one place
+      {{59, 62, 72}, true},       // B3 D4 C5: stopped, open, stopped
+      {{60, 67, 74}, true},       // C4 G4 D5: one stop on three strings
+      {{58, 65, 74, 81}, true},   // Bb3 F4 D5 A5: two fifths
+      {{56, 65, 71}, true},       // G#3 F4 B4
+      {{64, 71, 78, 84}, true},   // E4 B4 F#5 C6: high on the lower strings
+  };
+  for (const auto& [pitches, can_hold] : chords) {
+    const int size = static_cast<int>(pitches.size());
+    std::vector<FingeringNote> notes;
+    for (int p : pitches) notes.push_back({p, 0.0, 1.0, 0.5, 0});
+    double cheapest = kInfiniteEffort;
+    int playable = 0;
+    for (int lowest = 0; lowest + size <= kStringCount; ++lowest) {
+      std::vector<int> semitones;
+      for (int i = 0; i < size; ++i) semitones.push_back(pitches[i] - OpenPitch(lowest + i));
+      if (*std::min_element(semitones.begin(), semitones.end()) < 0) continue;
+      int assignments = 1;
+      for (int i = 0; i < size; ++i) assignments *= kLastFinger + 1;
+      for (int code = 0; code < assignments; ++code) {
+        Fingering printed;
+        for (int i = 0, rest = code; i < size; ++i, rest /= kLastFinger + 1) {
+          notes[i].string = lowest + i;
+          notes[i].finger = rest % (kLastFinger + 1);
+          printed.string.push_back(notes[i].string);
+          printed.finger.push_back(notes[i].finger);
+          printed.frame.push_back(0);  // one frame for all: ChordsArePlayable checks the rest
+        }
+        bool holds = ChordsArePlayable(notes, printed);
+        bool reached = false;
+        for (int frame = 1; frame <= HighestSemitone(model.violin) && holds && !reached; ++frame) {
+          reached = true;
+          for (int i = 0; i < size; ++i) {
+            reached =
+                reached && SoundsPitch(model, pitches[i], notes[i].string, notes[i].finger, frame);
+          }
+        }
+        holds = holds && reached;
+        FingeringSummary summary;
+        const Fingering f = SolveDynamicProgramming(FingeringGraph(model, notes), &summary);
+        ASSERT_EQ(summary.status == FingeringStatus::kOptimal, holds)
+            << "chord " << pitches[0] << " .. on string " << lowest << ", fingers " << code;
+        if (!holds) continue;
+        ++playable;
+        cheapest = std::min(cheapest, f.total_cost);
+        EXPECT_TRUE(ChordsArePlayable(notes, f));
+        for (int i = 0; i < size; ++i)
+          EXPECT_TRUE(SoundsPitch(model, pitches[i], f.string[i], f.finger[i], f.frame[i]));
+      }
+    }
+    for (FingeringNote& note : notes) note.string = note.finger = -1;
+    FingeringSummary search;
+    const Fingering best = SolveBestFirst(FingeringGraph(model, notes), &search);
+    EXPECT_EQ(playable > 0, can_hold) << pitches[0];
+    if (playable == 0) {
+      EXPECT_EQ(search.status, FingeringStatus::kInfeasible) << pitches[0];
+      continue;
+    }
+    ASSERT_EQ(search.status, FingeringStatus::kOptimal) << pitches[0];
+    EXPECT_NEAR(best.total_cost, cheapest, 1e-9) << pitches[0];
+    EXPECT_TRUE(ChordsArePlayable(notes, best));
+  }
 }
 
 TEST(Fingering, ASmallerHandFingersAPassageDifferently) {

@@ -216,16 +216,26 @@ struct Candidate {
   int position = 0;        ///< PositionNumber(frame)
   double frame_x_m = 0.0;  ///< the frame's stop: metres from the nut (StopDistance(frame))
   double unary = 0.0;      ///< the note's own effort in this placement
+  /// On a note inside a chord of three or four (not its lowest or highest): the fingers
+  /// (bit f for finger f, 1..4) stopping the chord's notes below it, which the notes above
+  /// must not use again (FingeringGraph). 0 elsewhere. One placement is a candidate once
+  /// for each set of fingers the notes below can leave, so that the search's state, the
+  /// candidate, holds all the chord's rule needs.
+  uint8_t chord_fingers = 0;
 };
 
 /// Candidates and costs of one score under one model. The search runs over the notes in
 /// serial order: score order with each chord's notes lowest first (paper). Each note of a
 /// chord is played on the string above the previous one's, so a double stop takes
 /// neighbouring strings and a three- or four-note chord consecutive strings, broken from the
-/// bottom as violinists play them (2 + 1 or 2 + 2): each neighbouring pair sounds together, so
-/// its stopped notes share one frame and use distinct fingers, except one finger across two
-/// strings for a fifth; an open string in a chord keeps the hand's frame, and a shift into
-/// the chord has the time before it.
+/// bottom as violinists play them (2 + 1 or 2 + 2). The hand holds the whole chord, so its
+/// stopped notes share one frame and use distinct fingers, except one finger across two
+/// neighbouring strings for a fifth (never across three, nor across strings apart); an open
+/// string in a chord keeps the hand's frame, and a shift into the chord has the time before
+/// it. The fingers two or three notes down a chord are not the previous note's: the middle
+/// notes of a chord carry them in their candidates (Candidate::chord_fingers), so every
+/// solver's first-order chain sees them. Stretch is paid between neighbouring notes of a
+/// chord.
 class FingeringGraph {
  public:
   /// Throws std::invalid_argument for notes that are not physical (pitch no string can play,
@@ -260,6 +270,7 @@ class FingeringGraph {
     bool broken_pair = false;  // k, k + 1 are a broken double stop
     bool broken_run = false;   // k ends one pair of a broken double-stop run, k + 1 starts the next
     bool held_together = false;  // both notes' fingers stay down together (chord or broken pair)
+    bool carries_chord_fingers = false;  // k + 1 is a middle note of a chord (chord_fingers)
     bool same_pitch = false;
     double crossing_factor = 1;  // 1 + crossing_fast_ioi_s / ioi
     // Shift cost = discount[o] * (w + w_cm * d) + speed[o] * d^2, o = previous note open.
