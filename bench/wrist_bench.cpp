@@ -81,5 +81,54 @@ BENCHMARK_F(WristFixture, FrameCompleteGivenWrist)(benchmark::State& state) {
   }
 }
 
+// bench/compare.py's frame of G against scipy: the ring finger lands on the A string beside
+// the middle finger held there (first position), warm-started from the held frame's wrist,
+// with the comparison's tolerances (ftol 1e-8; points and lines to 1e-6).
+class LandingFixture : public WristFixture {
+ public:
+  void SetUp(const benchmark::State& state) override {
+    WristFixture::SetUp(state);
+    WristOptions options;
+    options.powell.ftol = 1e-8;
+    options.powell.xtol = 1e-6;
+    options.powell.line_tolerance = 1e-6;
+    options.powell.max_evaluations = 100000;
+    solver_ = std::make_unique<FrameSolver>(HandModel::Adult(), violin_, options);
+    previous_ = solver_->RestPose(targets_.hand_position_x_m);
+    for (int i = 0; i < 5; ++i) previous_ = solver_->Solve(targets_, previous_, kDt).pose;
+    landing_ = targets_;
+    landing_.state[kRing] = FingerState::kSound;
+    landing_.pad_constrained[kRing] = true;
+    landing_.string[kRing] = kStringA;
+    landing_.target[kRing] = StopPointOf(violin_, kStringA, 5).pad_target;
+  }
+
+ protected:
+  FrameTargets landing_;
+};
+
+BENCHMARK_F(LandingFixture, WristObjectiveG)(benchmark::State& state) {
+  solver_->BeginFrame(landing_, previous_, kDt);
+  WristParameters p = ToWristParameters(solver_->options(), previous_.wrist);
+  double sign = 1.0;
+  for (auto _ : state) {
+    p[0] += sign * 5e-4;
+    sign = -sign;
+    benchmark::DoNotOptimize(solver_->EvaluateG(p));
+  }
+}
+
+BENCHMARK_F(LandingFixture, PowellWristSolve)(benchmark::State& state) {
+  solver_->BeginFrame(landing_, previous_, kDt);
+  double evaluations = 0.0;
+  for (auto _ : state) {
+    WristParameters p = ToWristParameters(solver_->options(), previous_.wrist);
+    evaluations += solver_->MinimizeWrist(p).evaluations;
+    benchmark::DoNotOptimize(p);
+  }
+  state.counters["evaluations"] =
+      benchmark::Counter(evaluations, benchmark::Counter::kAvgIterations);
+}
+
 }  // namespace
 }  // namespace violinhand

@@ -19,11 +19,16 @@ bool Finite(const glm::dvec3& v) {
 
 FrameSolver::FrameSolver(const HandModel& hand, const ViolinModel& violin,
                          const WristOptions& options)
-    : hand_(hand), violin_(violin), options_(options) {
+    : hand_(hand),
+      violin_(violin),
+      options_(options),
+      instrument_bound_(violin) {
   hand_.Validate();
   violin_.Validate();
   options_.Validate();
   reference_orientation_ = ReferenceOrientation(options_);
+  strings_low_ = glm::dvec3(std::numeric_limits<double>::infinity());
+  strings_high_ = -strings_low_;
   for (int s = 0; s < kStringCount; ++s) {
     StringLine& line = strings_[s];
     line.origin = StringPoint(violin_, s, 0.0);
@@ -31,6 +36,13 @@ FrameSolver::FrameSolver(const HandModel& hand, const ViolinModel& violin,
     line.length = glm::length(bridge - line.origin);
     line.direction = (bridge - line.origin) / line.length;
     line.radius = 0.5 * violin_.string_diameter_m[s];
+    // The segment StringClearance measures to runs from the origin to origin + length *
+    // direction, which rounds to within an ulp of the bridge point.
+    for (const glm::dvec3& end : {line.origin, line.origin + line.length * line.direction}) {
+      strings_low_ = glm::min(strings_low_, end);
+      strings_high_ = glm::max(strings_high_, end);
+    }
+    thickest_string_radius_ = std::max(thickest_string_radius_, line.radius);
   }
   wrist_powell_ = options_.powell;
   wrist_powell_.lower.resize(kWristParameterCount);
@@ -76,14 +88,16 @@ void FrameSolver::BeginFrame(const FrameTargets& targets, const HandPose& previo
   dt_s_ = dt_s;
   evaluations_ = 0;
   for (int f = 0; f < kFingerCount; ++f) {
-    ik_start_[f] = {previous.angles[f][0], previous.angles[f][1], previous.angles[f][2]};
     residual_m_[f] = 0.0;
     ik_summary_[f] = IkSummary();
     // Every evaluation of G solves the IK at a trial wrist near the previous one: start them
     // from the solution at the previous wrist (the local one that the previous angles lead
     // to), so that each needs a step or two even for a finger that lands on its stop.
     if (IsActive(targets.state[f])) {
-      SolveFingerIk(hand_, previous.wrist, f, targets.target[f], options_.ik, ik_start_[f]);
+      std::array<double, 3> start{previous.angles[f][0], previous.angles[f][1],
+                                  previous.angles[f][2]};
+      SolveFingerIk(hand_, previous.wrist, f, targets.target[f], options_.ik, start);
+      ik_start_[f] = PrepareIkStart(hand_.digits[f], start);
     }
   }
   pose_.angles[kThumb] = previous.angles[kThumb];

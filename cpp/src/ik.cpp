@@ -132,10 +132,10 @@ bool ReducedDirection(const Matrix3& hessian, const Vector3& gradient, const Vec
   return true;
 }
 
-// One descent from `current.q` (inside the limits) to a converged or stationary point.
-IkSummary Descend(const DigitModel& digit, const Vector3& target, const Limits& limits,
-                  const IkOptions& options, Point& current) {
-  EvaluateFirstOrder(digit, target, current);
+// One descent from `current` (q inside the limits, r, J and the cost evaluated there) to a
+// converged or stationary point.
+IkSummary DescendFrom(const DigitModel& digit, const Vector3& target, const Limits& limits,
+                      const IkOptions& options, Point& current) {
   IkSummary summary;
   summary.initial_residual_m = std::sqrt(current.cost);
   summary.status = IkStatus::kMaxIterations;
@@ -204,6 +204,13 @@ IkSummary Descend(const DigitModel& digit, const Vector3& target, const Limits& 
   return summary;
 }
 
+// One descent from `current.q` (inside the limits).
+IkSummary Descend(const DigitModel& digit, const Vector3& target, const Limits& limits,
+                  const IkOptions& options, Point& current) {
+  EvaluateFirstOrder(digit, target, current);
+  return DescendFrom(digit, target, limits, options, current);
+}
+
 }  // namespace
 
 void DigitPadJacobian(const DigitModel& digit, const std::array<double, 3>& free_angles,
@@ -243,6 +250,36 @@ IkSummary SolveDigitIkInBase(const DigitModel& digit, const glm::dvec3& target_i
     }
   }
   free_angles = {best.q[0], best.q[1], best.q[2]};
+  return summary;
+}
+
+IkStart PrepareIkStart(const DigitModel& digit, const std::array<double, 3>& free_angles) {
+  const Limits limits = LimitsOf(digit);
+  const Vector3 q = Vector3(free_angles[0], free_angles[1], free_angles[2])
+                        .cwiseMax(limits.lower)
+                        .cwiseMin(limits.upper);
+  IkStart start;
+  start.free_angles = {q[0], q[1], q[2]};
+  DigitPadJacobian(digit, start.free_angles, start.pad, start.jacobian);
+  return start;
+}
+
+IkSummary SolveDigitIkInBase(const DigitModel& digit, const glm::dvec3& target_in_base,
+                             const IkOptions& options, const IkStart& start,
+                             std::array<double, 3>& free_angles) {
+  const Limits limits = LimitsOf(digit);
+  const Vector3 target(target_in_base.x, target_in_base.y, target_in_base.z);
+  // What EvaluateFirstOrder gives at the start, from the parts that do not depend on the
+  // target.
+  Point current;
+  current.q = Vector3(start.free_angles[0], start.free_angles[1], start.free_angles[2]);
+  for (int i = 0; i < 3; ++i) {
+    current.r[i] = start.pad[i] - target[i];
+    for (int angle = 0; angle < 3; ++angle) current.jacobian(i, angle) = start.jacobian[angle][i];
+  }
+  current.cost = current.r.squaredNorm();
+  const IkSummary summary = DescendFrom(digit, target, limits, options, current);
+  free_angles = {current.q[0], current.q[1], current.q[2]};
   return summary;
 }
 

@@ -250,6 +250,39 @@ double FrameSolver::InstrumentClearance(const glm::dvec3& centre, double radius)
 
 namespace {
 
+// What the early-outs of G's collision terms keep beyond their lower bounds: a nanometre, far
+// above the rounding of the distances they stand for (about 1e-17 m at these sizes), so that
+// a skipped term is one whose shortfall would have come out exactly 0.
+constexpr double kBoundMargin_m = 1e-9;
+
+// Squared distance between the boxes of segments a0-a1 and b0-b1: at most the squared
+// distance between the segments.
+double SegmentBoxGapSquared(const glm::dvec3& a0, const glm::dvec3& a1, const glm::dvec3& b0,
+                            const glm::dvec3& b1) {
+  double sum = 0.0;
+  for (int c = 0; c < 3; ++c) {
+    const double gap = std::max({0.0, std::min(b0[c], b1[c]) - std::max(a0[c], a1[c]),
+                                 std::min(a0[c], a1[c]) - std::max(b0[c], b1[c])});
+    sum += gap * gap;
+  }
+  return sum;
+}
+
+}  // namespace
+
+bool FrameSolver::ClearsInstrument(const glm::dvec3& centre, double radius,
+                                   double clearance) const {
+  if (instrument_bound_(centre) - radius < clearance + kBoundMargin_m) return false;
+  // Every string's clearance is at least the distance to the strings' box less the thickest
+  // string's radius and the sphere's.
+  const glm::dvec3 gap =
+      glm::max(glm::dvec3(0.0), glm::max(strings_low_ - centre, centre - strings_high_));
+  const double needed = clearance + kBoundMargin_m + radius + thickest_string_radius_;
+  return glm::dot(gap, gap) >= needed * needed;
+}
+
+namespace {
+
 glm::dvec3 TipCentre(const HandModel& hand, const HandData& data, int finger) {
   return data.pad_point[finger] - hand.digits[finger].pad_radius_m * data.pad_normal[finger];
 }
@@ -259,14 +292,18 @@ glm::dvec3 TipCentre(const HandModel& hand, const HandData& data, int finger) {
 double FrameSolver::CollisionViolation(int finger) const {
   const WristOptions& o = options_;
   double sum = 0.0;
+  // Each term counts a shortfall of clearance; one that the bounds show cleared is 0.
   for (int k = 0; k <= 2; ++k) {  // MCP (the knuckle: the palm's edge), PIP and DIP
     const glm::dvec3& joint = data_.joint_world[JointIndex(finger, k)].translation;
+    if (ClearsInstrument(joint, o.finger_radius_m, o.joint_clearance_m)) continue;
     const double v = Positive(o.joint_clearance_m - InstrumentClearance(joint, o.finger_radius_m));
     sum += (v / o.joint_clearance_m) * (v / o.joint_clearance_m);
   }
   const double r = hand_.digits[finger].pad_radius_m;
   if (!IsActive(targets_.state[finger])) {
-    const double d = InstrumentClearance(TipCentre(hand_, data_, finger), r);
+    const glm::dvec3 tip = TipCentre(hand_, data_, finger);
+    if (ClearsInstrument(tip, r, o.tip_clearance_m)) return sum;
+    const double d = InstrumentClearance(tip, r);
     const double v = Positive(o.tip_clearance_m - d) / o.tip_clearance_m;
     sum += v * v;
   } else if (targets_.pad_constrained[finger]) {
@@ -282,14 +319,22 @@ double FrameSolver::CollisionViolation(int finger) const {
 }
 
 double FrameSolver::FingerFingerViolation(int a, int b, double contact) const {
-  const auto points = [&](int f, int k) {
-    return k < 3 ? data_.joint_world[JointIndex(f, k)].translation : TipCentre(hand_, data_, f);
+  const auto points = [&](int f, std::array<glm::dvec3, 4>& p) {
+    for (int k = 0; k < 3; ++k) p[k] = data_.joint_world[JointIndex(f, k)].translation;
+    p[3] = TipCentre(hand_, data_, f);
   };
+  std::array<glm::dvec3, 4> pa, pb;
+  points(a, pa);
+  points(b, pb);
+  // A pair whose boxes lie farther apart than the contact distance adds exactly 0.
+  const double apart = (contact + kBoundMargin_m) * (contact + kBoundMargin_m);
   double sum = 0.0;
   for (int i = 0; i < 3; ++i) {
-    const glm::dvec3 a0 = points(a, i), a1 = points(a, i + 1);
     for (int j = 0; j < 3; ++j) {
-      const double d = internal::SegmentDistance(a0, a1, points(b, j), points(b, j + 1));
+      if (contact > 0.0 && SegmentBoxGapSquared(pa[i], pa[i + 1], pb[j], pb[j + 1]) >= apart) {
+        continue;
+      }
+      const double d = internal::SegmentDistance(pa[i], pa[i + 1], pb[j], pb[j + 1]);
       const double v = Positive(contact - d) / options_.finger_radius_m;
       sum += v * v;
     }
@@ -382,11 +427,17 @@ void FrameSolver::Terms(const WristState& wrist, std::array<double, kGTermCount>
 void FrameSolver::PoseFingers(const WristState& wrist) {
   pose_.wrist = wrist;
   for (int f = 0; f < kFingerCount; ++f) {
-    std::array<double, 3> angles = IsActive(targets_.state[f]) ? ik_start_[f] : passive_[f];
-    if (IsActive(targets_.state[f])) {
-      ik_summary_[f] = SolveFingerIk(hand_, wrist, f, targets_.target[f], options_.ik, angles);
-      residual_m_[f] = ik_summary_[f].residual_m;
+    if (!IsActive(targets_.state[f])) {
+      pose_.angles[f] = CoupledAngles(hand_.digits[f], passive_[f]);
+      continue;
     }
+    // SolveFingerIk from the frame's prepared start (the options were validated with the
+    // solver's).
+    std::array<double, 3> angles;
+    ik_summary_[f] = SolveDigitIkInBase(hand_.digits[f],
+                                        TargetInDigitBase(hand_, wrist, f, targets_.target[f]),
+                                        options_.ik, ik_start_[f], angles);
+    residual_m_[f] = ik_summary_[f].residual_m;
     pose_.angles[f] = CoupledAngles(hand_.digits[f], angles);
   }
 }

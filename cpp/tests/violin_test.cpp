@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -106,6 +107,36 @@ TEST(Violin, SignedDistanceSeparatesInsideFromOutside) {
     nearest = std::min(nearest, glm::distance(seam, NeckSurfacePoint(violin, x, M_PI * i / 2000)));
   }
   EXPECT_LT(SignedDistanceToInstrument(violin, seam), -0.5 * nearest);
+}
+
+TEST(Violin, InstrumentDistanceBoundNeverExceedsTheDistance) {
+  // The default violin, and one whose neck is shallower than the fingerboard is wide and
+  // whose fingerboard narrows toward its end, where the bound's lateral factor and widest
+  // half-width come from the other ends.
+  ViolinModel narrowing;
+  narrowing.fingerboard_width_nut_m = 0.044;
+  narrowing.fingerboard_width_end_m = 0.030;
+  narrowing.neck_depth_nut_m = 0.012;
+  narrowing.neck_depth_heel_m = 0.018;
+  for (const ViolinModel& violin : {ViolinModel(), narrowing}) {
+    const InstrumentDistanceBound bound(violin);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> x(-0.05, 0.40), yz(-0.08, 0.08);
+    int positive = 0, clear = 0;
+    for (int i = 0; i < 200000; ++i) {
+      const glm::dvec3 p(x(rng), yz(rng), yz(rng));
+      const double distance = SignedDistanceToInstrument(violin, p);
+      ASSERT_LE(bound(p), distance) << p.x << " " << p.y << " " << p.z;
+      if (distance > 0.01) {
+        ++clear;
+        positive += bound(p) > 0.0;
+      }
+    }
+    // Useful: most points a centimetre clear of the wood are known to be clear.
+    EXPECT_GT(positive, 0.8 * clear);
+    // Over the crown the distance is the height, and so is the bound (less its nanometre).
+    EXPECT_NEAR(bound({0.1, 0.0, 0.02}), 0.02, 2e-9);
+  }
 }
 
 TEST(Violin, PlayingPoseIsARigidTransformThatTiltsTheESideDown) {

@@ -90,6 +90,25 @@ void DigitPadJacobian(const DigitModel& digit, const std::array<double, 3>& free
 IkSummary SolveDigitIkInBase(const DigitModel& digit, const glm::dvec3& target_in_base,
                              const IkOptions& options, std::array<double, 3>& free_angles);
 
+/// A start shared by many solves of one digit toward different targets (the wrist search
+/// solves the same fingers from the same angles at every trial wrist): the start projected
+/// into the limits, with the pad point and Jacobian there, which do not depend on the target.
+struct IkStart {
+  std::array<double, 3> free_angles{};  ///< radians, inside the limits
+  glm::dvec3 pad{0.0};                  ///< pad point in the digit's base frame, metres
+  glm::dmat3 jacobian{0.0};             ///< as DigitPadJacobian, metres per radian
+};
+
+/// The IkStart of `digit` from `free_angles` (radians; projected into the limits).
+IkStart PrepareIkStart(const DigitModel& digit, const std::array<double, 3>& free_angles);
+
+/// SolveDigitIkInBase from a prepared start (of the same digit): the same result as from
+/// start.free_angles, one evaluation of the chain fewer. `free_angles` is the solution on
+/// return. Does not validate `options`.
+IkSummary SolveDigitIkInBase(const DigitModel& digit, const glm::dvec3& target_in_base,
+                             const IkOptions& options, const IkStart& start,
+                             std::array<double, 3>& free_angles);
+
 /// The target point (violin frame, metres) expressed in the base frame of `digit` for the
 /// wrist state: base^-1 (wrist^-1 target). std::out_of_range for a digit outside 0..4.
 glm::dvec3 TargetInDigitBase(const HandModel& hand, const WristState& wrist, int digit,

@@ -118,6 +118,26 @@ glm::dvec3 FingerboardNormal(const ViolinModel& violin, double y_m);
 /// to its end face.
 double SignedDistanceToInstrument(const ViolinModel& violin, const glm::dvec3& point);
 
+/// A lower bound on SignedDistanceToInstrument that costs a few comparisons and no square
+/// root, for callers that only need to know whether a point keeps some clearance: the
+/// height above the fingerboard's crown, the lateral distance beyond the widest half-width
+/// (scaled where the neck's half-ellipse is shallower than it is wide) and the distances
+/// before the nut and beyond the fingerboard's end.
+class InstrumentDistanceBound {
+ public:
+  explicit InstrumentDistanceBound(const ViolinModel& violin);
+  /// At most SignedDistanceToInstrument(violin, point) as computed, rounding included, for
+  /// every point (violin frame, metres); often far below it, never above.
+  double operator()(const glm::dvec3& point) const;
+
+ private:
+  double cross_radius_m_ = 0.0;
+  double fingerboard_length_m_ = 0.0;
+  double string_length_m_ = 0.0;     // the lateral bound holds for x up to the bridge
+  double widest_half_width_m_ = 0.0;  // over x in [0, string length]
+  double lateral_factor_ = 0.0;       // min(1, shallowest neck depth / widest half-width)
+};
+
 /// Height of `point` above the centre of `string` (positive above the string, along the
 /// fingerboard normal there).
 double HeightAboveString(const ViolinModel& violin, int string, const glm::dvec3& point);

@@ -294,6 +294,9 @@ class FrameSolver {
   // fingerboard or neck surface: negative when it penetrates.
   double StringClearance(const glm::dvec3& centre, double radius, int string) const;
   double InstrumentClearance(const glm::dvec3& centre, double radius) const;
+  // Whether lower bounds alone show InstrumentClearance(centre, radius) >= clearance, so that
+  // a term that counts only a shortfall of it is exactly 0 (false: not known).
+  bool ClearsInstrument(const glm::dvec3& centre, double radius, double clearance) const;
   // Squared-violation sums of the parts of G, from `data_` for `pose_`.
   double CollisionViolation(int finger) const;
   // Segment pairs of fingers a and b whose axes are closer than `contact`.
@@ -323,12 +326,19 @@ class FrameSolver {
   WristOptions options_;
   glm::dquat reference_orientation_;
   std::array<StringLine, kStringCount> strings_;
+  // The box around every string's centre line, the thickest string's radius and the bound
+  // on the instrument's distance, for ClearsInstrument.
+  glm::dvec3 strings_low_{0.0}, strings_high_{0.0};
+  double thickest_string_radius_ = 0.0;
+  InstrumentDistanceBound instrument_bound_;
   // The frame.
   FrameTargets targets_;
   HandPose previous_;
   double dt_s_ = 0.0;
   WristState reference_;
-  std::array<std::array<double, 3>, kFingerCount> ik_start_{};
+  // Per active finger: the IK start of every evaluation of G (its solution at the previous
+  // wrist), with the pad and Jacobian there.
+  std::array<IkStart, kFingerCount> ik_start_{};
   std::array<std::array<double, 3>, kFingerCount> passive_{};
   std::array<double, kFingerCount> residual_m_{};
   std::array<IkSummary, kFingerCount> ik_summary_{};
