@@ -424,27 +424,6 @@ void FingeringGraph::BuildCandidates(const std::vector<FingeringNote>& notes,
     if (k > 0) {
       for (int c = offsets_[k - 1]; c < offsets_[k]; ++c) frame_used[candidates_[c].frame] = 1;
     }
-    // A middle note of a chord: a copy of each placement per set of fingers the notes below
-    // it can hold.
-    std::array<uint8_t, kFingerSets> finger_sets{};  // the sets, each once
-    int finger_set_count = 1;
-    if (k > 0 && edges_[k - 1].carries_chord_fingers) {
-      std::array<bool, kFingerSets> seen{};
-      for (int c = offsets_[k - 1]; c < offsets_[k]; ++c) {
-        seen[candidates_[c].chord_fingers | FingerBit(candidates_[c].finger)] = true;
-      }
-      finger_set_count = 0;
-      for (int set = 0; set < kFingerSets; ++set) {
-        if (seen[set]) finger_sets[finger_set_count++] = static_cast<uint8_t>(set);
-      }
-    }
-    const auto add = [&](Candidate& c) {
-      if (!allowed(c)) return;
-      for (int i = 0; i < finger_set_count; ++i) {
-        c.chord_fingers = finger_sets[i];
-        candidates_.push_back(c);
-      }
-    };
     for (int s = 0; s < kStringCount; ++s) {
       const int semitones = note.pitch_midi - model_.violin.open_pitch_midi[s];
       if (semitones < 0 || semitones > highest_semitone_) continue;
@@ -462,7 +441,7 @@ void FingeringGraph::BuildCandidates(const std::vector<FingeringNote>& notes,
           c.frame = frame;
           c.position = PositionNumber(frame);
           c.frame_x_m = frame_x_m_[frame];
-          add(c);
+          if (allowed(c)) candidates_.push_back(c);
         }
         continue;
       }
@@ -485,7 +464,24 @@ void FingeringGraph::BuildCandidates(const std::vector<FingeringNote>& notes,
                     o.beyond_heel_weight_per_cm * 100.0 *
                         std::max(0.0, x_frame - model_.violin.neck_length_m) +
                     (c.position > 1 ? o.outside_first_position_weight : 0.0);
-          add(c);
+          if (allowed(c)) candidates_.push_back(c);
+        }
+      }
+    }
+    if (k > 0 && edges_[k - 1].carries_chord_fingers) {
+      // A middle note of a chord: each placement once per set of fingers the notes below it
+      // can hold.
+      std::array<bool, kFingerSets> held{};
+      for (int c = offsets_[k - 1]; c < offsets_[k]; ++c) {
+        held[candidates_[c].chord_fingers | FingerBit(candidates_[c].finger)] = true;
+      }
+      const std::vector<Candidate> placements(candidates_.begin() + offsets_[k], candidates_.end());
+      candidates_.resize(offsets_[k]);
+      for (Candidate c : placements) {
+        for (int fingers = 0; fingers < kFingerSets; ++fingers) {
+          if (!held[fingers]) continue;
+          c.chord_fingers = static_cast<uint8_t>(fingers);
+          candidates_.push_back(c);
         }
       }
     }

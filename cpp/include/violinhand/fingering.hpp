@@ -210,18 +210,19 @@ int PositionNumber(int frame_semitones);
 /// One way to play one note.
 struct Candidate {
   int string = 0;
-  int finger = 0;          ///< 0 open .. 4
-  int frame = 0;           ///< semitones of the index's natural stop; open strings: the carried one
-  int semitones = 0;       ///< stop above the open string (0 open)
-  int position = 0;        ///< PositionNumber(frame)
-  double frame_x_m = 0.0;  ///< the frame's stop: metres from the nut (StopDistance(frame))
-  double unary = 0.0;      ///< the note's own effort in this placement
+  int finger = 0;     ///< 0 open .. 4
+  int frame = 0;      ///< semitones of the index's natural stop; open strings: the carried one
+  int semitones = 0;  ///< stop above the open string (0 open)
+  int position = 0;   ///< PositionNumber(frame)
   /// On a note inside a chord of three or four (not its lowest or highest): the fingers
   /// (bit f for finger f, 1..4) stopping the chord's notes below it, which the notes above
   /// must not use again (FingeringGraph). 0 elsewhere. One placement is a candidate once
   /// for each set of fingers the notes below can leave, so that the search's state, the
-  /// candidate, holds all the chord's rule needs.
+  /// candidate, holds all the chord's rule needs. (Here, in the padding after the ints, it
+  /// adds nothing to a candidate's size.)
   uint8_t chord_fingers = 0;
+  double frame_x_m = 0.0;  ///< the frame's stop: metres from the nut (StopDistance(frame))
+  double unary = 0.0;      ///< the note's own effort in this placement
 };
 
 /// Candidates and costs of one score under one model. The search runs over the notes in
