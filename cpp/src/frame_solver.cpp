@@ -15,6 +15,22 @@ bool Finite(const glm::dvec3& v) {
   return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
 
+// Whether two frames hold the same stops: the same finger states and, for the fingers on
+// the strings, the same targets (the fingers in the air may be further along their paths).
+bool SameStops(const FrameTargets& a, const FrameTargets& b) {
+  if (a.state != b.state || a.pad_constrained != b.pad_constrained || a.note != b.note ||
+      a.hand_position_x_m != b.hand_position_x_m ||
+      a.open_string_sounding != b.open_string_sounding) {
+    return false;
+  }
+  for (int f = 0; f < kFingerCount; ++f) {
+    if (a.pad_constrained[f] && (a.target[f] != b.target[f] || a.string[f] != b.string[f])) {
+      return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 FrameSolver::FrameSolver(const HandModel& hand, const ViolinModel& violin,
@@ -59,7 +75,10 @@ FrameSolver::FrameSolver(const HandModel& hand, const ViolinModel& violin,
   passive_x_.resize(kFreeAnglesPerDigit);
 }
 
-void FrameSolver::Reset() { velocity_.fill(0.0); }
+void FrameSolver::Reset() {
+  velocity_.fill(0.0);
+  rescue_failed_ = false;
+}
 
 void FrameSolver::BeginFrame(const FrameTargets& targets, const HandPose& previous, double dt_s) {
   if (!(dt_s > 0.0) || !std::isfinite(dt_s)) {
@@ -83,6 +102,7 @@ void FrameSolver::BeginFrame(const FrameTargets& targets, const HandPose& previo
     }
   }
   reference_ = ReferenceWrist(hand_, violin_, options_, targets.hand_position_x_m);
+  ++begun_frames_;
   targets_ = targets;
   previous_ = previous;
   dt_s_ = dt_s;
@@ -146,6 +166,16 @@ FrameSolution FrameSolver::Solve(const FrameTargets& targets, const HandPose& pr
   const auto velocity_before = velocity_;
   FrameSolution out = Complete(FromWristParameters(options_, p), summary);
   if (out.feasible || !options_.rescue_infeasible) return out;
+  // The frame before, solved just before by this call, held the same stops (a sound phase
+  // holds them frame after frame) and its rescue found no feasible pose: neither would this
+  // one's.
+  if (rescue_failed_ && begun_frames_ == rescue_failed_begun_ + 1 &&
+      std::abs(targets_.time_s - dt_s_ - rescue_failed_targets_.time_s) < 1e-9 &&
+      SameStops(targets_, rescue_failed_targets_)) {
+    rescue_failed_begun_ = begun_frames_;
+    rescue_failed_targets_.time_s = targets_.time_s;
+    return out;
+  }
 
   // Infeasible: a local minimum, or no pose at all. Search from the reference stepped along
   // each parameter both ways (12 starts) and keep the lowest G.
@@ -173,9 +203,13 @@ FrameSolution FrameSolver::Solve(const FrameTargets& targets, const HandPose& pr
     velocity_ = velocity_after;
     out.wrist_summary = summary;
     out.evaluations = evaluations_;
-    return out;
+  } else {
+    out = Complete(FromWristParameters(options_, best), summary);
   }
-  return Complete(FromWristParameters(options_, best), summary);
+  rescue_failed_ = !out.feasible;
+  rescue_failed_begun_ = begun_frames_;
+  rescue_failed_targets_ = targets_;
+  return out;
 }
 
 FrameSolution FrameSolver::SolveWithWrist(const FrameTargets& targets, const HandPose& previous,

@@ -312,6 +312,34 @@ TEST(FrameSolver, ReportsTheFingerThatCannotReach) {
   EXPECT_GT(glm::distance(data.pad_point[f], t.target[f]), fx.options.feasible_residual_m);
 }
 
+TEST(FrameSolver, RescuesAFrameOnceWhileItsTargetsStayTheSame) {
+  Fixture fx;
+  FrameSolver solver(fx.hand, fx.violin, fx.options);
+  FrameTargets t = Stopped(fx.violin, StopDistance(fx.violin, 2),
+                           {{0, 1, 2}, {3, 1, HighestSemitone(fx.violin)}});
+  solver.Reset();
+  const HandPose rest = solver.RestPose(t.hand_position_x_m);
+  const FrameSolution first = solver.Solve(t, rest, kDt60);
+  ASSERT_FALSE(first.feasible);
+  // The next frame asks the same: it is solved without the rescue's thousands of evaluations.
+  t.time_s += kDt60;
+  const FrameSolution next = solver.Solve(t, first.pose, kDt60);
+  EXPECT_FALSE(next.feasible);
+  EXPECT_LT(4 * next.evaluations, first.evaluations);
+  // A reset solver rescues it again, and so does one that saw other stops in between or
+  // skipped a frame.
+  solver.Reset();
+  EXPECT_GT(solver.Solve(t, first.pose, kDt60).evaluations, 4 * next.evaluations);
+  FrameTargets other = t;
+  other.time_s += kDt60;
+  other.target[3].x -= 0.01;
+  solver.Solve(other, first.pose, kDt60);
+  t.time_s = other.time_s + kDt60;
+  EXPECT_GT(solver.Solve(t, first.pose, kDt60).evaluations, 4 * next.evaluations);
+  t.time_s += 2.0 * kDt60;
+  EXPECT_GT(solver.Solve(t, first.pose, kDt60).evaluations, 4 * next.evaluations);
+}
+
 // G as a Ceres first-order function (numeric central differences) of the six parameters.
 struct GFunctor {
   FrameSolver* solver;

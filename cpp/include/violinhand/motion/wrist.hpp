@@ -169,7 +169,9 @@ struct WristOptions {
   /// An infeasible frame is searched again from 12 starts (the reference wrist stepped by
   /// these along each parameter, both ways) before it is reported: a local minimum of G is
   /// then told apart from a frame no pose solves. Costs some 10^4 evaluations of G, only in
-  /// such frames.
+  /// such frames, and not again in the next frame when that one holds the same stops (the
+  /// same finger states, the same targets of the fingers on the strings) and stays
+  /// infeasible: its rescue would start from the same places toward the same stops.
   bool rescue_infeasible = true;
   double rescue_position_step_m = 0.01;
   double rescue_rotation_step_rad = 0.3;
@@ -248,7 +250,9 @@ class FrameSolver {
 
   /// The optimisation mode: Powell over the wrist from previous.wrist (and once more from
   /// the reference wrist when a constrained stop ends out of reach), then the completion of
-  /// SolveWithWrist; an infeasible result is searched again (rescue_infeasible).
+  /// SolveWithWrist; an infeasible result is searched again (rescue_infeasible), unless the
+  /// frame before (targets.time_s one dt_s earlier, the solver's last frame, solved by Solve)
+  /// held the same stops and stayed infeasible after its rescue.
   /// wrist_summary adds up every search's iterations and evaluations.
   FrameSolution Solve(const FrameTargets& targets, const HandPose& previous, double dt_s);
 
@@ -275,7 +279,7 @@ class FrameSolver {
   /// Powell over p from its value, for the frame set by BeginFrame; p holds the result.
   PowellSummary MinimizeWrist(WristParameters& p);
 
-  /// Zeroes the passive fingers' velocities.
+  /// Zeroes the passive fingers' velocities and forgets the last failed rescue.
   void Reset();
 
   const HandModel& hand() const { return hand_; }
@@ -343,6 +347,12 @@ class FrameSolver {
   std::array<double, kFingerCount> residual_m_{};
   std::array<IkSummary, kFingerCount> ik_summary_{};
   std::array<double, kFingerCount * kFreeAnglesPerDigit> velocity_{};
+  // Frames begun (BeginFrame calls); the last rescue's targets, whether it left its frame
+  // infeasible, and the count of frames begun then.
+  long long begun_frames_ = 0;
+  bool rescue_failed_ = false;
+  long long rescue_failed_begun_ = 0;
+  FrameTargets rescue_failed_targets_;
   // Workspaces.
   HandPose pose_;
   HandData data_;
