@@ -170,6 +170,7 @@ void BindWrist(py::module_& m) {
       .def_readwrite("tip_clearance_m", &WristOptions::tip_clearance_m)
       .def_readwrite("joint_clearance_m", &WristOptions::joint_clearance_m)
       .def_readwrite("finger_radius_m", &WristOptions::finger_radius_m)
+      .def_readwrite("bone_radius_m", &WristOptions::bone_radius_m)
       .def_readwrite("weight_joint_limits", &WristOptions::weight_joint_limits)
       .def_readwrite("weight_ik_residual", &WristOptions::weight_ik_residual)
       .def_readwrite("feasible_residual_m", &WristOptions::feasible_residual_m)

@@ -336,10 +336,23 @@ void BindWristNetworks(py::module_& m) {
 
   py::class_<NetworkWristOptions>(m, "NetworkWristOptions",
                                   "NN mode's settings: the drift to the rest pose with no "
-                                  "constrained finger, and the polish of infeasible frames.")
+                                  "constrained finger, and the repair of a wrist that misses a stop.")
       .def(py::init<>())
       .def_readwrite("rest_time_constant_s", &NetworkWristOptions::rest_time_constant_s)
-      .def_readwrite("polish_infeasible", &NetworkWristOptions::polish_infeasible)
+      .def_property(
+          "reach_iterations", [](const NetworkWristOptions& o) { return o.repair.reach_iterations; },
+          [](NetworkWristOptions& o, int v) { o.repair.reach_iterations = v; },
+          "Gauss-Newton steps moving the networks' wrist onto the stops (0: none).")
+      .def_property(
+          "reach_tolerance_m",
+          [](const NetworkWristOptions& o) { return o.repair.reach_tolerance_m; },
+          [](NetworkWristOptions& o, double v) { o.repair.reach_tolerance_m = v; },
+          "Pad-to-target distance (m) at which the reach steps stop.")
+      .def_property(
+          "polish_infeasible",
+          [](const NetworkWristOptions& o) { return o.repair.polish_infeasible; },
+          [](NetworkWristOptions& o, bool v) { o.repair.polish_infeasible = v; },
+          "Polish a frame still infeasible by Powell over G.")
       .def("validate", &NetworkWristOptions::Validate,
            "Raise ValueError naming the first bad setting.");
 

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include <Eigen/Dense>
+
 #include "violinhand/motion/wrist.hpp"
 
 namespace violinhand {
@@ -212,19 +214,133 @@ FrameSolution FrameSolver::Solve(const FrameTargets& targets, const HandPose& pr
   return out;
 }
 
+void WristRepair::Validate() const {
+  if (reach_iterations < 0) {
+    throw std::invalid_argument("WristRepair.reach_iterations must be >= 0, got " +
+                                std::to_string(reach_iterations));
+  }
+  if (!(reach_tolerance_m > 0.0) || !std::isfinite(reach_tolerance_m)) {
+    throw std::invalid_argument("WristRepair.reach_tolerance_m must be > 0, got " +
+                                std::to_string(reach_tolerance_m));
+  }
+}
+
+int FrameSolver::ReachStops(const WristRepair& repair, WristState& wrist) {
+  // Damped Gauss-Newton on the hand's pose: the wrist (translation / shift_across_scale_m,
+  // rotation vector / shift_rotation_scale_rad, turning about the wrist) and the free
+  // angles of every constrained finger, minimising the pads' distances to their stops.
+  // The wrist's damping is a thousand times the angles' (per unit of pad travel): the
+  // fingers reach what they can and the wrist moves, the least in G's shift metric, only
+  // for what they cannot. An angle at a limit that the step would push past is held there.
+  constexpr double kWristDamping = 1e-3, kAngleDamping = 1e-6, kHeld = 1e12;
+  constexpr int kUnknowns = 6 + 3 * kFingerCount;
+  const double s_p = options_.shift_across_scale_m, s_r = options_.shift_rotation_scale_rad;
+  const double pad_travel = s_p * s_p;  // m^2: the damping's unit, one scaled wrist unit
+  std::array<std::array<double, 3>, kFingerCount> angles = ik_start_;
+  std::array<int, kFingerCount> column{};  // first unknown of each constrained finger
+  int unknowns = 6;
+  for (int f = 0; f < kFingerCount; ++f) {
+    if (!targets_.pad_constrained[f]) continue;
+    column[f] = unknowns;
+    unknowns += 3;
+    SolveFingerIk(hand_, wrist, f, targets_.target[f], options_.ik, angles[f]);
+  }
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kUnknowns, kUnknowns> normal;
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kUnknowns, 1> rhs, damping, x;
+  int step = 0;
+  for (; step < repair.reach_iterations; ++step) {
+    normal.setZero(unknowns, unknowns);
+    rhs.setZero(unknowns);
+    double worst = 0.0;
+    for (int f = 0; f < kFingerCount; ++f) {
+      if (!targets_.pad_constrained[f]) continue;
+      const DigitModel& digit = hand_.digits[f];
+      glm::dvec3 pad_in_base;
+      glm::dmat3 jacobian;
+      DigitPadJacobian(digit, angles[f], pad_in_base, jacobian);
+      const glm::dquat to_world = wrist.orientation * digit.base_orientation;
+      const glm::dvec3 pad =
+          wrist.position + wrist.orientation * digit.base_position + to_world * pad_in_base;
+      const glm::dvec3 r = pad - targets_.target[f];
+      const glm::dvec3 d = pad - wrist.position;
+      worst = std::max(worst, glm::length(r));
+      Eigen::Matrix<double, 3, 9> m;
+      m.leftCols<6>() << s_p, 0.0, 0.0, 0.0, s_r * d.z, -s_r * d.y,  //
+          0.0, s_p, 0.0, -s_r * d.z, 0.0, s_r * d.x,                 //
+          0.0, 0.0, s_p, s_r * d.y, -s_r * d.x, 0.0;
+      for (int j = 0; j < 3; ++j) {
+        const glm::dvec3 dj = to_world * jacobian[j];
+        m.col(6 + j) << dj.x, dj.y, dj.z;
+      }
+      int cols[9] = {0, 1, 2, 3, 4, 5, column[f], column[f] + 1, column[f] + 2};
+      for (int a = 0; a < 9; ++a) {
+        rhs[cols[a]] -= m.col(a).dot(Eigen::Vector3d(r.x, r.y, r.z));
+        for (int b = 0; b < 9; ++b) normal(cols[a], cols[b]) += m.col(a).dot(m.col(b));
+      }
+    }
+    if (worst <= repair.reach_tolerance_m) break;
+    damping.setConstant(unknowns, kAngleDamping * pad_travel);
+    damping.head<6>().setConstant(kWristDamping * pad_travel);
+    for (int pass = 0; pass < 2; ++pass) {
+      Eigen::MatrixXd a = normal;
+      a.diagonal() += damping;
+      x = a.ldlt().solve(rhs);
+      bool held_more = false;
+      for (int f = 0; f < kFingerCount; ++f) {
+        if (!targets_.pad_constrained[f]) continue;
+        const DigitModel& digit = hand_.digits[f];
+        const JointRange* range[3] = {&digit.flexion1, &digit.abduction1, &digit.flexion2};
+        for (int j = 0; j < 3; ++j) {
+          const int k = column[f] + j;
+          const double next = angles[f][j] + x[k];
+          const bool past = next < range[j]->min_rad - 1e-12 || next > range[j]->max_rad + 1e-12;
+          if (past && damping[k] < kHeld) {
+            damping[k] = kHeld;
+            held_more = true;
+          }
+        }
+      }
+      if (!held_more) break;
+    }
+    wrist.position += s_p * glm::dvec3(x[0], x[1], x[2]);
+    const glm::dvec3 turn = s_r * glm::dvec3(x[3], x[4], x[5]);
+    const double angle = glm::length(turn);
+    if (angle > 0.0) {
+      wrist.orientation = glm::normalize(glm::angleAxis(angle, turn / angle) * wrist.orientation);
+    }
+    for (int f = 0; f < kFingerCount; ++f) {
+      if (!targets_.pad_constrained[f]) continue;
+      const DigitModel& digit = hand_.digits[f];
+      const JointRange* range[3] = {&digit.flexion1, &digit.abduction1, &digit.flexion2};
+      for (int j = 0; j < 3; ++j) {
+        angles[f][j] = std::clamp(angles[f][j] + x[column[f] + j], range[j]->min_rad,
+                                  range[j]->max_rad);
+      }
+    }
+  }
+  // The completion's IK starts where the steps left each constrained finger.
+  for (int f = 0; f < kFingerCount; ++f) {
+    if (targets_.pad_constrained[f]) ik_start_[f] = angles[f];
+  }
+  return step;
+}
+
 FrameSolution FrameSolver::SolveWithWrist(const FrameTargets& targets, const HandPose& previous,
                                           double dt_s, const WristState& wrist,
-                                          bool polish_infeasible) {
+                                          const WristRepair& repair, int* reach_steps) {
   if (!Finite(wrist.position) || !std::isfinite(glm::length(wrist.orientation)) ||
       glm::length(wrist.orientation) < 0.5) {
     throw std::invalid_argument("wrist must have a finite position and a unit orientation");
   }
+  repair.Validate();
   BeginFrame(targets, previous, dt_s);
   WristState unit = wrist;
   unit.orientation = glm::normalize(wrist.orientation);
+  const int steps = ReachStops(repair, unit);
+  if (reach_steps) *reach_steps = steps;
   const auto velocity_before = velocity_;
   FrameSolution out = Complete(unit, PowellSummary());
-  if (out.feasible || !polish_infeasible) return out;
+  if (out.feasible || !repair.polish_infeasible) return out;
   // The completion advanced the passive fingers' springs: start the frame again from before.
   velocity_ = velocity_before;
   BeginFrame(targets, previous, dt_s);
@@ -292,13 +408,17 @@ FrameSolution FrameSolver::Complete(const WristState& wrist, const PowellSummary
         infeasible(f);
       }
     }
-    // Two constrained fingers on neighbouring stops may press together (high on the
-    // fingerboard a semitone is narrower than a finger): only a passive finger must keep out.
-    const bool both_constrained = f + 1 < kFingerCount && targets_.pad_constrained[f] &&
-                                  targets_.pad_constrained[f + 1];
-    if (f + 1 < kFingerCount && !both_constrained &&
-        FingerFingerViolation(f, f + 1, 2.0 * options_.finger_radius_m - depth) > 0.0) {
-      infeasible(IsActive(targets_.state[f]) ? f + 1 : f);
+    // Two constrained fingers on neighbouring stops may press their soft tissue together
+    // (high on the fingerboard a semitone is narrower than a finger), not their bones; a
+    // passive finger must keep out of its neighbours' soft tissue.
+    if (f + 1 < kFingerCount) {
+      const bool both_constrained = targets_.pad_constrained[f] && targets_.pad_constrained[f + 1];
+      // Soft tissue yields by the penetration tolerance; bone does not.
+      const double contact = both_constrained ? 2.0 * options_.bone_radius_m
+                                              : 2.0 * options_.finger_radius_m - depth;
+      if (FingerFingerViolation(f, f + 1, contact) > 0.0) {
+        infeasible(IsActive(targets_.state[f]) ? f + 1 : f);
+      }
     }
   }
 

@@ -228,9 +228,10 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
     FrameSolution solution =
         SolveFrameWithNetworks(solver, *networks, workspace, options.networks, targets, previous,
                                dt, options.wrist_top_turn_rate_rad_s, &info);
-    *source = !info.predicted ? WristSource::kRestDrift
-              : info.polished ? WristSource::kPolished
-                              : WristSource::kNetworks;
+    *source = !info.predicted       ? WristSource::kRestDrift
+              : info.polished         ? WristSource::kPolished
+              : info.reach_steps > 0 ? WristSource::kReached
+                                      : WristSource::kNetworks;
     return solution;
   };
 

@@ -248,7 +248,6 @@ bool WristNetworks::Predict(const FrameTargets& targets, WristNetworkWorkspace& 
 WristOptions WristExampleOptions::TrainingWristOptions(const WristOptions& base) {
   WristOptions options = base;
   options.weight_wrist_shift = 0.0;
-  options.weight_wrist_rest = 1.0;
   return options;
 }
 
@@ -556,6 +555,14 @@ void NetworkWristOptions::Validate() const {
   Require(rest_time_constant_s > 0.0 && std::isfinite(rest_time_constant_s),
           "NetworkWristOptions.rest_time_constant_s must be > 0, got " +
               std::to_string(rest_time_constant_s));
+  repair.Validate();
+}
+
+WristRepair NetworkWristOptions::DefaultRepair() {
+  WristRepair repair;
+  repair.reach_iterations = 8;
+  repair.polish_infeasible = true;
+  return repair;
 }
 
 FrameSolution SolveFrameWithNetworks(FrameSolver& solver, const WristNetworks& networks,
@@ -592,7 +599,7 @@ FrameSolution SolveFrameWithNetworks(FrameSolver& solver, const WristNetworks& n
         wrist_options, rest + (from - rest) * std::exp(-dt_s / options.rest_time_constant_s));
   }
   FrameSolution solution =
-      solver.SolveWithWrist(targets, previous, dt_s, wrist, options.polish_infeasible);
+      solver.SolveWithWrist(targets, previous, dt_s, wrist, options.repair, &frame.reach_steps);
   frame.polished = solution.wrist_summary.evaluations > 0;
   if (info) *info = frame;
   return solution;

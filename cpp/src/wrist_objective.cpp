@@ -142,6 +142,7 @@ void WristOptions::Validate() const {
       {"tip_clearance_m", tip_clearance_m},
       {"joint_clearance_m", joint_clearance_m},
       {"finger_radius_m", finger_radius_m},
+      {"bone_radius_m", bone_radius_m},
       {"joint_limit_margin_rad", joint_limit_margin_rad},
       {"ik_residual_scale_m", ik_residual_scale_m},
       {"feasible_residual_m", feasible_residual_m},
@@ -153,6 +154,8 @@ void WristOptions::Validate() const {
   for (const auto& [name, value] : scales) {
     Require(value > 0.0 && std::isfinite(value), o, name, value, "> 0 and finite");
   }
+  Require(bone_radius_m <= finger_radius_m, o, "bone_radius_m", bone_radius_m,
+          "<= finger_radius_m (the bone lies inside the finger)");
   Require(friction_cone_half_angle_rad > 0.0 && friction_cone_half_angle_rad < M_PI / 2, o,
           "friction_cone_half_angle_rad", friction_cone_half_angle_rad, "in (0, pi/2)");
   Require(std::abs(reference_tilt_rad) < M_PI / 2, o, "reference_tilt_rad", reference_tilt_rad,

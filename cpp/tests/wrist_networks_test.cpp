@@ -474,7 +474,7 @@ TEST(NetworkMode, TheWristFollowsTheNetworksAtMostAtTheHandsTopSpeed) {
   const WristNetworks set = ConstantSet(target);
   WristNetworkWorkspace workspace = set.MakeWorkspace();
   NetworkWristOptions options;
-  options.polish_infeasible = false;
+  options.repair = WristRepair();  // the networks' wrist as it is
   NetworkFrameInfo info;
   // From where the networks point: the wrist is the networks' and the frame feasible.
   FrameSolution s = SolveFrameWithNetworks(solver, set, workspace, options, t, optimised.pose,
@@ -524,13 +524,13 @@ TEST(NetworkMode, APolishFromTheNetworksWristReachesAStopTheyMiss) {
   HandPose previous = optimised.pose;
   previous.wrist = FromWristParameters(fx.options, wrong);
   NetworkWristOptions options;
-  options.polish_infeasible = false;
+  options.repair = WristRepair();  // neither reach steps nor polish
   NetworkFrameInfo info;
   const FrameSolution raw =
       SolveFrameWithNetworks(solver, set, workspace, options, t, previous, kDt60, kTurnRate, &info);
   EXPECT_FALSE(raw.feasible);
   EXPECT_FALSE(info.polished);
-  options.polish_infeasible = true;
+  options.repair.polish_infeasible = true;
   const FrameSolution polished =
       SolveFrameWithNetworks(solver, set, workspace, options, t, previous, kDt60, kTurnRate, &info);
   EXPECT_TRUE(info.polished);
@@ -540,6 +540,46 @@ TEST(NetworkMode, APolishFromTheNetworksWristReachesAStopTheyMiss) {
   ForwardKinematics(fx.hand, polished.pose, data);
   for (int f : {0, 2}) EXPECT_LE(glm::distance(data.pad_point[f], t.target[f]), 0.0005);
   EXPECT_LT(polished.g, raw.g);
+}
+
+// The reach steps: a wrist 3 cm too far from the fingerboard, which leaves the stops out of
+// reach, is moved onto both stops without any evaluation of G and by less than the offset,
+// and G (its IK-residual term) falls from the raw wrist's.
+TEST(NetworkMode, ReachStepsMoveTheNetworksWristOntoTheStopsWithoutPowell) {
+  Fixture fx;
+  FrameSolver solver(fx.hand, fx.violin, fx.options);
+  const FrameTargets t = Stopped(fx.violin, StopDistance(fx.violin, 2), {{0, 1, 2}, {2, 1, 5}});
+  HandPose pose = solver.RestPose(t.hand_position_x_m);
+  FrameSolution optimised;
+  for (int k = 0; k < 5; ++k) pose = (optimised = solver.Solve(t, pose, kDt60)).pose;
+  ASSERT_TRUE(optimised.feasible);
+  WristParameters wrong = ToWristParameters(fx.options, optimised.pose.wrist);
+  wrong[2] += 0.03;
+  const WristNetworks set = ConstantSet(wrong);
+  WristNetworkWorkspace workspace = set.MakeWorkspace();
+  HandPose previous = optimised.pose;
+  previous.wrist = FromWristParameters(fx.options, wrong);
+  NetworkWristOptions options;
+  options.repair.polish_infeasible = false;
+  NetworkFrameInfo info;
+  const FrameSolution reached =
+      SolveFrameWithNetworks(solver, set, workspace, options, t, previous, kDt60, kTurnRate, &info);
+  EXPECT_TRUE(reached.feasible);
+  EXPECT_FALSE(info.polished);
+  EXPECT_GT(info.reach_steps, 0);
+  EXPECT_LT(info.reach_steps, options.repair.reach_iterations);
+  EXPECT_EQ(reached.wrist_summary.evaluations, 0);
+  HandData data;
+  ForwardKinematics(fx.hand, reached.pose, data);
+  for (int f : {0, 2}) {
+    EXPECT_LE(glm::distance(data.pad_point[f], t.target[f]), options.repair.reach_tolerance_m);
+  }
+  EXPECT_LT(glm::distance(reached.pose.wrist.position, previous.wrist.position), 0.03);
+  options.repair = WristRepair();
+  const FrameSolution raw =
+      SolveFrameWithNetworks(solver, set, workspace, options, t, previous, kDt60, kTurnRate, &info);
+  EXPECT_FALSE(raw.feasible);
+  EXPECT_LT(reached.g, raw.g);
 }
 
 }  // namespace

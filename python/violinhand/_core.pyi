@@ -1119,6 +1119,12 @@ class WristOptions:
         Raise ValueError naming the first bad setting.
         """
     @property
+    def bone_radius_m(self) -> float:
+        ...
+    @bone_radius_m.setter
+    def bone_radius_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def feasible_residual_m(self) -> float:
         ...
     @feasible_residual_m.setter
@@ -1367,15 +1373,38 @@ class WristNetworks:
         """
 class NetworkWristOptions:
     """
-    NN mode's settings: the drift to the rest pose with no constrained finger, and the polish of infeasible frames.
+    NN mode's settings: the drift to the rest pose with no constrained finger, and the repair of a wrist that misses a stop.
     """
-    polish_infeasible: bool
     def __init__(self) -> None:
         ...
     def validate(self) -> None:
         """
         Raise ValueError naming the first bad setting.
         """
+    @property
+    def polish_infeasible(self) -> bool:
+        """
+        Polish a frame still infeasible by Powell over G.
+        """
+    @polish_infeasible.setter
+    def polish_infeasible(self, arg1: bool) -> None:
+        ...
+    @property
+    def reach_iterations(self) -> int:
+        """
+        Gauss-Newton steps moving the networks' wrist onto the stops (0: none).
+        """
+    @reach_iterations.setter
+    def reach_iterations(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def reach_tolerance_m(self) -> float:
+        """
+        Pad-to-target distance (m) at which the reach steps stop.
+        """
+    @reach_tolerance_m.setter
+    def reach_tolerance_m(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
     @property
     def rest_time_constant_s(self) -> float:
         ...

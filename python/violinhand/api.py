@@ -84,7 +84,8 @@ def animate(
         output: also write the performance as USD there (.usda, .usdc, .usdz).
         fps: frames per second, in (0, 1000].
         mode: "nn" (the default): the wrist of every frame from the wrist networks (paper
-            section 6), polished by the optimiser only where they leave a stop out of reach;
+            section 6), moved onto the stops they leave out of reach (Gauss-Newton steps of
+            the whole hand) and polished by the optimiser only where a collision remains;
             "optimize": the wrist of every frame by Powell's method on the evaluation
             function G (paper section 5).
         hand: a Hand, a size factor for the adult hand, or None for the adult hand.

@@ -40,8 +40,9 @@ __all__ = ["FINGER_STATES", "WRIST_SOURCES", "Performance", "PerformanceNotes"]
 FINGER_STATES = ("idle", "pre_fly", "push", "sound", "pull", "post_fly")
 # Where a frame's wrist came from (C++ WristSource): Powell on G; the wrist networks; the
 # networks', polished by Powell where they left a stop out of reach; NN mode's drift to the
-# rest pose with no finger on the string; solved again on the way to a jump of the wrist.
-WRIST_SOURCES = ("optimised", "networks", "polished", "rest_drift", "approaching")
+# rest pose with no finger on the string; solved again on the way to a jump of the wrist;
+# the networks', moved onto the stops they left out of reach.
+WRIST_SOURCES = ("optimised", "networks", "polished", "rest_drift", "approaching", "reached")
 
 
 def _frozen(values: Any, dtype: type) -> np.ndarray:

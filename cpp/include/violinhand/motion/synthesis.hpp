@@ -76,6 +76,7 @@ enum class WristSource : int {
   kPolished = 2,     ///< the networks', infeasible there, then Powell on G from it
   kRestDrift = 3,    ///< NN mode with no constrained finger: drifting to the rest pose
   kApproaching = 4,  ///< on the way to a wrist beyond the top speeds, solved again
+  kReached = 5,      ///< the networks', moved onto the stops (WristRepair::reach_iterations)
 };
 
 /// The result: per frame (N frames at fps from time 0), per note, and diagnostics.

@@ -96,10 +96,16 @@ struct WristOptions {
   /// Change of the wrist's orientation: 0.1 rad (6 degrees), what the wrist turns between
   /// neighbouring strings.
   double shift_rotation_scale_rad = 0.1;
-  /// A weak pull toward the reference wrist of the frame's hand position, so that a long
-  /// run of frames cannot drift the hand into a contorted pose (and the networks learn a
-  /// map without drift): 1/100 of the shift's weight, with twice its scales.
-  double weight_wrist_rest = 0.01;
+  /// A pull toward the reference wrist of the frame's hand position, with twice the
+  /// shift's scales: the hand keeps its frame in each position (Galamian 1962, ch. 2) and
+  /// a long run of frames cannot drift it into a contorted pose. Much weaker, the shift
+  /// term alone holds a wrist that reaches the stops wherever the frames before left it:
+  /// at weight 0.01, 19 mm and 15 degrees on average from the settled training-mode
+  /// optimum of the same targets (the paper's piece 1 and Mozart K. 155 bars 1-16), at
+  /// 0.5, 4.3 mm and 2.7 degrees. At par with the shift (1: 3.5 mm, 2.2 degrees) it pulls
+  /// the hand toward the next position's frame while the last stop still sounds, turning
+  /// the wrist faster than it can (the paper's piece 2).
+  double weight_wrist_rest = 0.5;
   double rest_position_scale_m = 0.02;
   double rest_rotation_scale_rad = 0.2;
   /// Finger crossings: neighbouring fingertips out of order along the hand's +Y (index to
@@ -130,6 +136,11 @@ struct WristOptions {
   /// soft tissue outside it yields, so neighbouring fingers may touch but not come closer
   /// than two radii between their axes.
   double finger_radius_m = 0.006;
+  /// Half the width of a phalanx's bone: shafts are 7-10 mm wide in adults (proximal
+  /// phalanges 8-10 mm, distal 7-8 mm; radiographic hand anthropometry). Two constrained
+  /// fingers may press their soft tissue together on neighbouring stops, never their bones:
+  /// axes closer than two of these make a frame infeasible.
+  double bone_radius_m = 0.0035;
 
   // Physical limits.
   /// Free angles within this margin of a limit cost, in units of the margin (10 degrees):
@@ -235,6 +246,26 @@ struct FrameSolution {
   double g = 0.0;              ///< sum of g_terms
 };
 
+/// What SolveWithWrist does with a wrist from elsewhere (the networks) that leaves a
+/// constrained pad off its stop or a finger inside the instrument.
+struct WristRepair {
+  /// Gauss-Newton steps that move the wrist onto the stops (0: none): each moves the whole
+  /// hand rigidly, fingers' angles held, by the smallest change in G's shift metric
+  /// (shift_across_scale_m per unit of translation, shift_rotation_scale_rad per unit of
+  /// rotation) that puts every constrained pad on its target, then redoes their IK. Eight
+  /// steps bring a wrist a few centimetres off within reach_tolerance_m when any wrist can.
+  int reach_iterations = 0;
+  /// Stop stepping once every constrained pad lies this close to its target: a fifth of
+  /// WristOptions::feasible_residual_m (0.5 mm), so the IK of the completion lands on it.
+  double reach_tolerance_m = 0.0001;
+  /// Still infeasible: redo the frame with the wrist from Powell over G started at the
+  /// (moved) wrist, and if that is infeasible too, by Solve (the optimisation mode's frame).
+  bool polish_infeasible = false;
+
+  /// Throws std::invalid_argument naming the first setting out of its range.
+  void Validate() const;
+};
+
 /// Solves frames in sequence. Owns every workspace: once constructed, Solve allocates
 /// nothing. Not thread-safe; one solver per thread. The passive fingers' angular velocities
 /// are state carried from one Solve to the next (the angles come from `previous`); Reset()
@@ -259,13 +290,13 @@ class FrameSolver {
   /// Everything but the wrist's optimisation, for a wrist from elsewhere (the networks; its
   /// wrist_summary is the default one, 0 evaluations):
   /// IK of the active fingers from the previous angles, the passive fingers' spring step
-  /// and collision optimisation, G's terms and the feasibility check. With
-  /// `polish_infeasible`, an infeasible result is redone with the wrist from Powell over G
-  /// started at `wrist`, and if that is infeasible too, by Solve (the optimisation mode's
-  /// frame); wrist_summary then adds up the searches.
+  /// and collision optimisation, G's terms and the feasibility check, after the `repair`
+  /// of a wrist that leaves a stop out of reach (see WristRepair); wrist_summary adds up
+  /// the polish's searches, `reach_steps` (if given) receives the reach steps taken.
   FrameSolution SolveWithWrist(const FrameTargets& targets, const HandPose& previous,
                                double dt_s, const WristState& wrist,
-                               bool polish_infeasible = false);
+                               const WristRepair& repair = WristRepair(),
+                               int* reach_steps = nullptr);
 
   /// Sets the frame that EvaluateG and MinimizeWrist work on: the targets, the previous
   /// pose (IK starts, the wrist shift's origin) and the passive fingers' predicted angles
@@ -324,6 +355,9 @@ class FrameSolver {
   // Per-finger collision optimisation of passive finger f around its spring pose.
   int OptimisePassive(int finger);
   FrameSolution Complete(const WristState& wrist, const PowellSummary& summary);
+  // Moves `wrist` rigidly onto the constrained stops (WristRepair::reach_iterations) for
+  // the frame set by BeginFrame; returns the steps taken.
+  int ReachStops(const WristRepair& repair, WristState& wrist);
 
   HandModel hand_;
   ViolinModel violin_;

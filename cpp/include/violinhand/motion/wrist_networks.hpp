@@ -186,15 +186,9 @@ struct WristExampleOptions {
   void Validate() const;
 
   /// The training mode's G: `base` without the wrist-shift term (an example has no previous
-  /// frame: the hand is taken to have settled, which is where the shift term vanishes) and
-  /// with the rest term's weight raised to 1 (a hundred times the optimisation mode's, the
-  /// shift term's own weight). In the optimisation mode the shift term holds the wrist
-  /// where the last frames left it; without it the valley of poses that reach the stops is
-  /// nearly flat, and the weak rest term leaves the optimum wandering by a centimetre
-  /// between neighbouring configurations. With weight 1 the examples are the reachable
-  /// pose nearest the reference playing pose, traded against the comfort terms at par,
-  /// which the networks learn better (on sampled configurations their mean position error
-  /// falls from about 9 mm at weight 0.1 to about 6.5 mm).
+  /// frame: the hand is taken to have settled, which is where the shift term vanishes).
+  /// The examples are then the reachable pose nearest the reference playing pose traded
+  /// against the comfort terms, a function of the targets that the networks can learn.
   static WristOptions TrainingWristOptions(const WristOptions& base);
 };
 
@@ -293,10 +287,15 @@ struct NetworkWristOptions {
   /// stopped notes leave the hand nearly where it was, fast enough that a long rest brings
   /// it back to the playing pose.
   double rest_time_constant_s = 0.5;
-  /// When the networks' wrist leaves a constrained pad off its stop (or a finger inside
-  /// the instrument), polish it by the optimiser's Powell search from there (G with the
-  /// shift term from the previous frame, as in the optimisation mode).
-  bool polish_infeasible = true;
+  /// When the networks' wrist leaves a constrained pad off its stop: move the hand onto
+  /// the stops (a few Gauss-Newton steps, microseconds: with two fingers down the wrists
+  /// that reach both stops form a thin valley, which a few millimetres of network error
+  /// miss), and only where the frame is still infeasible polish it by the optimiser's
+  /// Powell search from there (G with the shift term from the previous frame, as in the
+  /// optimisation mode).
+  WristRepair repair = DefaultRepair();
+
+  static WristRepair DefaultRepair();
 
   void Validate() const;
 };
@@ -305,6 +304,7 @@ struct NetworkWristOptions {
 struct NetworkFrameInfo {
   int member = -1;         ///< member of the paper's set used, -1: no constrained finger
   bool predicted = false;  ///< the networks gave the wrist (false: held or drifting)
+  int reach_steps = 0;     ///< Gauss-Newton steps that moved the wrist onto the stops
   bool polished = false;   ///< the Powell polish ran
 };
 
@@ -313,8 +313,8 @@ struct NetworkFrameInfo {
 /// at the hand's wrist_top_speed_mps and `top_turn_rate_rad_s` (the angle between the two
 /// orientations; SynthesisOptions::wrist_top_turn_rate_rad_s), since the networks jump when
 /// the constrained set changes. Then FrameSolver::SolveWithWrist (IK of the active fingers,
-/// passive fingers, G's terms, feasibility), which polishes an infeasible frame when
-/// options.polish_infeasible. `networks` must have been trained with the solver's
+/// passive fingers, G's terms, feasibility) with options.repair for a wrist that leaves a
+/// stop out of reach. `networks` must have been trained with the solver's
 /// WristOptions' reference orientation.
 FrameSolution SolveFrameWithNetworks(FrameSolver& solver, const WristNetworks& networks,
                                      WristNetworkWorkspace& workspace,
