@@ -248,6 +248,7 @@ bool WristNetworks::Predict(const FrameTargets& targets, WristNetworkWorkspace& 
 WristOptions WristExampleOptions::TrainingWristOptions(const WristOptions& base) {
   WristOptions options = base;
   options.weight_wrist_shift = 0.0;
+  options.weight_wrist_rest = 1.0;
   return options;
 }
 
