@@ -236,14 +236,15 @@ int FrameSolver::ReachStops(const WristRepair& repair, WristState& wrist) {
   constexpr int kUnknowns = 6 + 3 * kFingerCount;
   const double s_p = options_.shift_across_scale_m, s_r = options_.shift_rotation_scale_rad;
   const double pad_travel = s_p * s_p;  // m^2: the damping's unit, one scaled wrist unit
-  std::array<std::array<double, 3>, kFingerCount> angles = ik_start_;
+  std::array<std::array<double, 3>, kFingerCount> angles{};
   std::array<int, kFingerCount> column{};  // first unknown of each constrained finger
   int unknowns = 6;
   for (int f = 0; f < kFingerCount; ++f) {
     if (!targets_.pad_constrained[f]) continue;
     column[f] = unknowns;
     unknowns += 3;
-    SolveFingerIk(hand_, wrist, f, targets_.target[f], options_.ik, angles[f]);
+    SolveDigitIkInBase(hand_.digits[f], TargetInDigitBase(hand_, wrist, f, targets_.target[f]),
+                       options_.ik, ik_start_[f], angles[f]);
   }
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kUnknowns, kUnknowns> normal;
   Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kUnknowns, 1> rhs, damping, x;
@@ -320,7 +321,7 @@ int FrameSolver::ReachStops(const WristRepair& repair, WristState& wrist) {
   }
   // The completion's IK starts where the steps left each constrained finger.
   for (int f = 0; f < kFingerCount; ++f) {
-    if (targets_.pad_constrained[f]) ik_start_[f] = angles[f];
+    if (targets_.pad_constrained[f]) ik_start_[f] = PrepareIkStart(hand_.digits[f], angles[f]);
   }
   return step;
 }
