@@ -142,6 +142,19 @@ PowellSummary FrameSolver::MinimizeWrist(WristParameters& p) {
                         wrist_powell_, wrist_workspace_);
 }
 
+bool FrameSolver::FollowsHopelessFrame() {
+  // The frame before, solved just before (a sound phase holds the same stops frame after
+  // frame), ended infeasible after its rescue search: neither would this one's find a pose.
+  if (!rescue_failed_ || begun_frames_ != rescue_failed_begun_ + 1 ||
+      std::abs(targets_.time_s - dt_s_ - rescue_failed_targets_.time_s) >= 1e-9 ||
+      !SameStops(targets_, rescue_failed_targets_)) {
+    return false;
+  }
+  rescue_failed_begun_ = begun_frames_;
+  rescue_failed_targets_.time_s = targets_.time_s;
+  return true;
+}
+
 FrameSolution FrameSolver::Solve(const FrameTargets& targets, const HandPose& previous,
                                  double dt_s) {
   BeginFrame(targets, previous, dt_s);
@@ -168,16 +181,7 @@ FrameSolution FrameSolver::Solve(const FrameTargets& targets, const HandPose& pr
   const auto velocity_before = velocity_;
   FrameSolution out = Complete(FromWristParameters(options_, p), summary);
   if (out.feasible || !options_.rescue_infeasible) return out;
-  // The frame before, solved just before by this call, held the same stops (a sound phase
-  // holds them frame after frame) and its rescue found no feasible pose: neither would this
-  // one's.
-  if (rescue_failed_ && begun_frames_ == rescue_failed_begun_ + 1 &&
-      std::abs(targets_.time_s - dt_s_ - rescue_failed_targets_.time_s) < 1e-9 &&
-      SameStops(targets_, rescue_failed_targets_)) {
-    rescue_failed_begun_ = begun_frames_;
-    rescue_failed_targets_.time_s = targets_.time_s;
-    return out;
-  }
+  if (FollowsHopelessFrame()) return out;
 
   // Infeasible: a local minimum, or no pose at all. Search from the reference stepped along
   // each parameter both ways (12 starts) and keep the lowest G.
@@ -344,6 +348,13 @@ FrameSolution FrameSolver::SolveWithWrist(const FrameTargets& targets, const Han
   if (out.feasible || !repair.polish_infeasible) return out;
   // The completion advanced the passive fingers' springs: start the frame again from before.
   velocity_ = velocity_before;
+  if (FollowsHopelessFrame()) {
+    // As hopeless as the frame before: keep its wrist, the best any search found for these
+    // stops.
+    BeginFrame(targets, previous, dt_s);
+    rescue_failed_begun_ = begun_frames_;
+    return Complete(previous.wrist, PowellSummary());
+  }
   BeginFrame(targets, previous, dt_s);
   WristParameters p = ToWristParameters(options_, unit);
   const PowellSummary polish = MinimizeWrist(p);

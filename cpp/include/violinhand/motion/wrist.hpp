@@ -258,7 +258,8 @@ struct WristRepair {
   /// WristOptions::feasible_residual_m (0.5 mm), so the IK of the completion lands on it.
   double reach_tolerance_m = 0.0001;
   /// Still infeasible: redo the frame with the wrist from Powell over G started at the
-  /// (moved) wrist, and if that is infeasible too, by Solve (the optimisation mode's frame).
+  /// (moved) wrist, and if that is infeasible too, by Solve (the optimisation mode's frame);
+  /// not where the frame before held the same stops and ended infeasible after all that.
   bool polish_infeasible = false;
 
   /// Throws std::invalid_argument naming the first setting out of its range.
@@ -357,6 +358,9 @@ class FrameSolver {
   // Moves `wrist` rigidly onto the constrained stops (WristRepair::reach_iterations) for
   // the frame set by BeginFrame; returns the steps taken.
   int ReachStops(const WristRepair& repair, WristState& wrist);
+  // True when the frame just begun holds the stops of the frame begun just before it, which
+  // ended infeasible after its rescue search (then this one counts as such a frame too).
+  bool FollowsHopelessFrame();
 
   HandModel hand_;
   ViolinModel violin_;
