@@ -115,11 +115,14 @@ def test_a_chord_of_three_or_four_notes_is_held_and_played(name: str) -> None:
     assert_plays_its_chords(score, violinhand.animate(score, fps=10, progress=False))
 
 
-def test_one_stop_on_four_strings_cannot_be_held() -> None:
-    # A3 E4 B4 F#5: a finger reaches across two strings, not three or four, and two fingers
-    # never share one place on the strings.
-    with pytest.raises(ValueError, match="no fingering satisfies"):
-        finger(chord_score([[57, 64, 71, 78]]))
+def test_a_chord_no_hand_holds_is_refused_naming_it() -> None:
+    # A3 E4 B4 F#5: one stop on four strings; a finger reaches across two strings, not three
+    # or four, and two fingers never share one place on the strings.
+    score = chord_score([[59, 62, 72], [57, 64, 71, 78]])
+    with pytest.raises(
+        ValueError, match=r"measure 1, beat 4: the chord A3 E4 B4 F#5 cannot be stopped"
+    ):
+        finger(score)
 
 
 @st.composite

@@ -17,6 +17,7 @@ import numpy as np
 
 from violinhand._core import FingeringGraph, FingeringOptions, FingeringSolution, Hand, Violin
 from violinhand.score import STRING_NAMES, Score, render_fingered_svg, write_fingered_musicxml
+from violinhand.score import _beat_text as beat_text
 from violinhand.score import _pitch_name as pitch_name
 
 METHODS = ("best_first", "dynamic_programming")
@@ -45,20 +46,31 @@ class _Request:
     method: str
     forbidden: tuple[tuple[int, int, int, int], ...] = field(default=())
 
-    def graph(self) -> FingeringGraph:
+    def graph(self, notes: np.ndarray | None = None) -> FingeringGraph:
+        """The graph of the score; given `notes` (score indices), of those notes alone, free
+        of printed marks and forbidden placements."""
         s = self.score
+        chosen = slice(None) if notes is None else notes
+        arrays = [
+            np.asarray(values[chosen], dtype=np.float64)
+            for values in (
+                s.pitch,
+                s.onset_s,
+                s.duration_s,
+                s.velocity,
+                s.chord,
+                s.string,
+                s.finger,
+            )
+        ]
+        if notes is not None:
+            arrays[5:] = [np.full(len(notes), -1.0)] * 2
         return FingeringGraph(
-            np.asarray(s.pitch, dtype=np.float64),
-            np.asarray(s.onset_s, dtype=np.float64),
-            np.asarray(s.duration_s, dtype=np.float64),
-            np.asarray(s.velocity, dtype=np.float64),
-            np.asarray(s.chord, dtype=np.float64),
-            np.asarray(s.string, dtype=np.float64),
-            np.asarray(s.finger, dtype=np.float64),
+            *arrays,
             hand=self.hand,
             options=self.options,
             violin=self.violin,
-            forbidden=list(self.forbidden),
+            forbidden=list(self.forbidden) if notes is None else [],
         )
 
 
@@ -239,11 +251,12 @@ def solve(request: _Request) -> Fingering:
     graph = request.graph()
     solution, summary = graph.solve(request.method)
     if summary["status"] != "optimal":
-        raise ValueError(_infeasible_message(request.score, graph))
+        raise ValueError(_infeasible_message(request, graph))
     return Fingering(request, graph, solution, summary)
 
 
-def _infeasible_message(score: Score, graph: FingeringGraph) -> str:
+def _infeasible_message(request: _Request, graph: FingeringGraph) -> str:
+    score = request.score
     order = graph.order
     for k in range(graph.note_count):
         if len(graph.candidates(k)["string"]) == 0:
@@ -253,6 +266,18 @@ def _infeasible_message(score: Score, graph: FingeringGraph) -> str:
                 f" {score.measure[i]}): its printed string or finger and the forbidden"
                 " placements rule out every string and finger"
             )
+    _, first, sizes = np.unique(score.chord, return_index=True, return_counts=True)
+    for start, size in zip(first, sizes, strict=True):
+        chord = np.arange(start, start + size)
+        if size < 2 or request.graph(chord).solve(request.method)[1]["status"] == "optimal":
+            continue
+        names = " ".join(pitch_name(int(p)) for p in score.pitch[chord])
+        where = f"measure {score.measure[start]}, beat {beat_text(score.beat[start])}"
+        return (
+            f"{where}: the chord {names}"
+            " cannot be stopped by this hand: no position has a finger for each of its stopped"
+            " notes (one finger holds two only as a fifth on neighbouring strings)"
+        )
     return (
         "no fingering satisfies the printed strings and fingers and the forbidden placements"
         " together (a chord whose marks put two notes on one string or far apart)"
