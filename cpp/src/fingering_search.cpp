@@ -45,8 +45,8 @@ Pass ForwardPass(const FingeringGraph& graph, const std::vector<int>& offsets) {
   std::vector<double> step;
   for (int k = 0; k + 1 < n; ++k) {
     step.resize(graph.candidate_count(k + 1));
-    double* next = &fw.cost[offsets[k + 1]];
-    int* back = &fw.link[offsets[k + 1]];
+    double* next = fw.cost.data() + offsets[k + 1];  // one past the end when k + 1 has none
+    int* back = fw.link.data() + offsets[k + 1];
     for (int a = 0; a < graph.candidate_count(k); ++a) {
       const double g = fw.cost[offsets[k] + a];
       if (g == kInfiniteEffort) continue;
@@ -72,7 +72,7 @@ Pass BackwardPass(const FingeringGraph& graph, const std::vector<int>& offsets) 
   std::vector<double> step;
   for (int k = n - 2; k >= 0; --k) {
     step.resize(graph.candidate_count(k + 1));
-    const double* rest = &bw.cost[offsets[k + 1]];
+    const double* rest = bw.cost.data() + offsets[k + 1];
     for (int a = 0; a < graph.candidate_count(k); ++a) {
       graph.StepCosts(k, a, step.data());
       double best = kInfiniteEffort;
@@ -294,7 +294,7 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
       step.resize(count);
       graph.StepCosts(k, a, step.data());
       const int first = offsets[k + 1];
-      double* g_next = &g[first];
+      double* g_next = g.data() + first;
       int generated = 0;
       for (int b = 0; b < count; ++b) {
         // A prefix ending in the same state as a cheaper one is a duplicate: the rest of the
