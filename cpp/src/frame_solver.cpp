@@ -45,6 +45,8 @@ FrameSolver::FrameSolver(const HandModel& hand, const ViolinModel& violin,
   violin_.Validate();
   options_.Validate();
   reference_orientation_ = ReferenceOrientation(options_);
+  // 1e-9 above the cosine: acos's rounding is about 1e-16 rad.
+  inside_cone_cosine_ = std::cos(options_.friction_cone_half_angle_rad) + 1e-9;
   strings_low_ = glm::dvec3(std::numeric_limits<double>::infinity());
   strings_high_ = -strings_low_;
   for (int s = 0; s < kStringCount; ++s) {
@@ -112,6 +114,9 @@ void FrameSolver::BeginFrame(const FrameTargets& targets, const HandPose& previo
   for (int f = 0; f < kFingerCount; ++f) {
     residual_m_[f] = 0.0;
     ik_summary_[f] = IkSummary();
+    if (targets.pad_constrained[f]) {
+      target_normal_[f] = FingerboardNormal(violin_, targets.target[f].y);
+    }
     // Every evaluation of G solves the IK at a trial wrist near the previous one: start them
     // from the solution at the previous wrist (the local one that the previous angles lead
     // to), so that each needs a step or two even for a finger that lands on its stop.

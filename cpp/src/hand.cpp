@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "digit_chain.hpp"
 #include "sincos.hpp"
@@ -191,19 +192,25 @@ glm::dvec3 DigitPadInBase(const DigitModel& digit, const std::array<double, 3>& 
   return glm::dvec3(pad[0], pad[1], pad[2]);
 }
 
-void ForwardKinematics(const HandModel& hand, const HandPose& pose, HandData& data) {
-  // Every digit's chain angles first, so that their cosines and sines come from one loop.
+void ForwardKinematics(const HandModel& hand, const HandPose& pose, HandData& data,
+                       int digit_count) {
+  if (digit_count < 0 || digit_count > kDigitCount) {
+    throw std::out_of_range("digit_count must be 0.." + std::to_string(kDigitCount) + ", got " +
+                            std::to_string(digit_count));
+  }
+  // Every digit's chain angles first, so that their cosines and sines come from one loop
+  // (element by element: a digit's values do not depend on how many others share the call).
   constexpr int kAngles = internal::kChainAngleCount;
   double angles[kDigitCount * kAngles], cosines[kDigitCount * kAngles],
       sines[kDigitCount * kAngles];
-  for (int d = 0; d < kDigitCount; ++d) {
+  for (int d = 0; d < digit_count; ++d) {
     const auto& q = pose.angles[d];
     internal::ChainAngles(hand.digits[d], q[0], q[1], q[2], q[3], angles + d * kAngles);
   }
-  internal::SinCosMany(kDigitCount * kAngles, angles, cosines, sines);
+  internal::SinCosMany(digit_count * kAngles, angles, cosines, sines);
   const glm::dmat3 wrist_rotation = glm::mat3_cast(pose.wrist.orientation);
   data.joint_world[0] = {wrist_rotation, pose.wrist.position};
-  for (int d = 0; d < kDigitCount; ++d) {
+  for (int d = 0; d < digit_count; ++d) {
     const DigitModel& digit = hand.digits[d];
     internal::PlanarDigit<double> c;
     internal::EvaluatePlanarDigit(digit, cosines + d * kAngles, sines + d * kAngles, c);

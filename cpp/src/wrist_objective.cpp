@@ -376,8 +376,10 @@ double FrameSolver::SpreadViolation(int a, int b) const {
 }
 
 double FrameSolver::FrictionViolation(int finger) const {
-  const glm::dvec3 normal = FingerboardNormal(violin_, targets_.target[finger].y);
-  const double c = std::clamp(-glm::dot(data_.pad_normal[finger], normal), -1.0, 1.0);
+  const double c = std::clamp(-glm::dot(data_.pad_normal[finger], target_normal_[finger]), -1.0, 1.0);
+  // Well inside the cone (c above its cosine by far more than acos's rounding) the excess
+  // angle is negative and the term exactly 0.
+  if (c > inside_cone_cosine_) return 0.0;
   const double v = Positive(std::acos(c) - options_.friction_cone_half_angle_rad) /
                    options_.friction_scale_rad;
   return v * v;
@@ -451,7 +453,7 @@ double FrameSolver::EvaluateG(const WristParameters& p, std::array<double, kGTer
   std::array<double, kGTermCount>& out = terms ? *terms : local;
   const WristState wrist = WristFrom(reference_orientation_, p);
   PoseFingers(wrist);
-  ForwardKinematics(hand_, pose_, data_);
+  ForwardKinematics(hand_, pose_, data_, kFingerCount);  // G reads no thumb
   Terms(wrist, out);
   double g = 0.0;
   for (double t : out) g += t;

@@ -205,6 +205,30 @@ TEST(Hand, BatchEqualsSinglePoses) {
   }
 }
 
+TEST(Hand, ForwardKinematicsOfTheFirstDigitsLeavesTheOthers) {
+  const HandModel hand = HandModel::Adult();
+  std::mt19937_64 rng(11);
+  for (int i = 0; i < 20; ++i) {
+    const HandPose pose = RandomPose(hand, rng), other = RandomPose(hand, rng);
+    HandData all, some;
+    ForwardKinematics(hand, pose, all);
+    ForwardKinematics(hand, other, some);
+    const HandData before = some;
+    ForwardKinematics(hand, pose, some, kFingerCount);
+    for (int j = 0; j < kJointCount; ++j) {
+      const bool posed = j < JointIndex(kThumb, 0);
+      const HandData& expected = posed ? all : before;
+      EXPECT_EQ(some.joint_world[j].translation, expected.joint_world[j].translation) << j;
+      EXPECT_EQ(some.joint_world[j].rotation, expected.joint_world[j].rotation) << j;
+    }
+    EXPECT_EQ(some.pad_point[kThumb], before.pad_point[kThumb]);
+    EXPECT_EQ(some.pad_normal[kIndex], all.pad_normal[kIndex]);
+  }
+  HandData data;
+  EXPECT_THROW(ForwardKinematics(hand, HandPose(), data, 6), std::out_of_range);
+  EXPECT_THROW(ForwardKinematics(hand, HandPose(), data, -1), std::out_of_range);
+}
+
 TEST(Hand, RotationVectorRoundTripMatchesAngleAxis) {
   const glm::dquat reference = glm::normalize(glm::dquat(0.9, 0.1, -0.3, 0.2));
   for (const glm::dvec3& v : {glm::dvec3(0.3, -0.2, 0.5), glm::dvec3(1e-14, 0, 0), glm::dvec3(0, 0, 3.0)}) {

@@ -135,8 +135,12 @@ bool WithinLimits(const DigitModel& digit, const std::array<double, 3>& free_ang
 /// A digit's relaxed free angles: mid-range curl, no abduction.
 std::array<double, 3> RelaxedAngles(const DigitModel& digit);
 
-/// Forward kinematics of the whole hand: fills `data` for `pose`.
-void ForwardKinematics(const HandModel& hand, const HandPose& pose, HandData& data);
+/// Forward kinematics of the whole hand: fills `data` for `pose`. With `digit_count` < 5,
+/// only the wrist and the first digit_count digits (index first; 4: the fingers without the
+/// thumb) are posed, for callers that read no other; the other digits' entries keep their
+/// values. Throws std::out_of_range for a digit_count outside 0..5.
+void ForwardKinematics(const HandModel& hand, const HandPose& pose, HandData& data,
+                       int digit_count = kDigitCount);
 
 /// Frame of `joint` relative to its parent's (the wrist's: relative to the violin frame),
 /// derived from a forward kinematics result. Throws std::out_of_range for a bad index.

@@ -372,6 +372,8 @@ class FrameSolver {
   glm::dvec3 strings_low_{0.0}, strings_high_{0.0};
   double thickest_string_radius_ = 0.0;
   InstrumentDistanceBound instrument_bound_;
+  // Above this cosine of a pad's angle to its cone's axis the friction term is 0.
+  double inside_cone_cosine_ = 1.0;
   // The frame.
   FrameTargets targets_;
   HandPose previous_;
@@ -382,6 +384,8 @@ class FrameSolver {
   std::array<IkStart, kFingerCount> ik_start_{};
   std::array<std::array<double, 3>, kFingerCount> passive_{};
   std::array<double, kFingerCount> residual_m_{};
+  // Per constrained finger: the fingerboard normal at its target (friction cone's axis).
+  std::array<glm::dvec3, kFingerCount> target_normal_{};
   std::array<IkSummary, kFingerCount> ik_summary_{};
   std::array<double, kFingerCount * kFreeAnglesPerDigit> velocity_{};
   // Frames begun (BeginFrame calls); the last rescue's targets, whether it left its frame
