@@ -309,19 +309,28 @@ def numpy_viterbi(unary: list[np.ndarray], steps: list[np.ndarray]) -> float:
     return float(np.min(cost))
 
 
+def numpy_tables(graph: Any) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """The tables numpy_viterbi needs, from our cost: every note's unary efforts and every
+    step's transition table, through the bindings."""
+    unary = [graph.candidates(k)["unary"] for k in range(graph.note_count)]
+    steps = [graph.transition_costs(k) for k in range(graph.note_count - 1)]
+    return unary, steps
+
+
 @comparison
 def fingering_vs_numpy_viterbi(repeats: int) -> Record:
     """The fingering search on the first violin of Beethoven op. 18 no. 1/iv (1,607 notes)
-    against an exact Viterbi programme in numpy on the same cost: the search works the costs
-    out as it goes, numpy is handed every step's cost table from the bindings (built once,
-    outside its timing; `tables_s` says how long that took). Both must find the same optimum."""
+    against an exact Viterbi programme in numpy on the same cost. The search works the costs
+    out as it goes; numpy needs every step's table of them. The ratio holds the search
+    against numpy handed the tables ready made (built outside its timing), the stricter bar:
+    it is numpy's dynamic programme alone, the part a numpy user would write. The details
+    also time numpy with building those tables from our cost (through the bindings, note by
+    note), which a user without our search would have to pay, and that ratio. Both sides
+    must find the same optimum."""
     import violinhand
 
     graph = violinhand.finger(violinhand.load_score("corpus:beethoven/opus18no1/movement4")).graph
-    start = time.perf_counter()
-    unary = [graph.candidates(k)["unary"] for k in range(graph.note_count)]
-    steps = [graph.transition_costs(k) for k in range(graph.note_count - 1)]
-    tables_s = time.perf_counter() - start
+    unary, steps = numpy_tables(graph)
 
     def ours() -> Any:
         return graph.solve("best_first")
@@ -329,8 +338,12 @@ def fingering_vs_numpy_viterbi(repeats: int) -> Record:
     def peer() -> float:
         return numpy_viterbi(unary, steps)
 
+    def peer_with_tables() -> float:
+        return numpy_viterbi(*numpy_tables(graph))
+
     (_, summary), optimum = ours(), peer()
     ours_s, peer_s = time_alternating(ours, peer, repeats)
+    ours_again_s, peer_with_tables_s = time_alternating(ours, peer_with_tables, repeats)
     return Record(
         name="fingering search vs numpy Viterbi DP",
         ours_s=ours_s,
@@ -343,7 +356,8 @@ def fingering_vs_numpy_viterbi(repeats: int) -> Record:
             "nodes_expanded": summary["nodes_expanded"],
             "ours_total_cost": summary["total_cost"],
             "peer_total_cost": optimum,
-            "tables_s": tables_s,
+            "peer_with_tables_s": peer_with_tables_s,
+            "ratio_with_tables": peer_with_tables_s / ours_again_s,
         },
     )
 

@@ -534,7 +534,7 @@ double FingeringGraph::PairStretch(const Candidate& a, const Candidate& b) const
                  natural - posture_scale_[low.frame] * (q - p) * span.pad_width_m);
 }
 
-double FingeringGraph::CrossingCost(const Edge& edge, int string_a, int string_b) const {
+inline double FingeringGraph::CrossingCost(const Edge& edge, int string_a, int string_b) const {
   const int crossed = std::abs(string_b - string_a);
   if (edge.chord || crossed == 0) return 0.0;
   const FingeringOptions& o = model_.options;
