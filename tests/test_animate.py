@@ -62,18 +62,46 @@ def held_stops(performance: violinhand.Performance) -> np.ndarray:
 
 
 def check_pads_on_their_stops(p: violinhand.Performance) -> None:
-    """Every sounding pad is on its stop, and each stopped note's pad is there at its onset."""
+    """Every sounding pad is on its stop, and each stopped note's pad is there at its onset,
+    but for the notes the hand reached late, where it could not be in time
+    (check_late_only_where_impossible)."""
+    check_late_only_where_impossible(p)
     held = held_stops(p)
-    sound = p.finger_states == violinhand.FINGER_STATES.index("sound")
+    on_time = ~p.notes.late[np.maximum(p.finger_notes, 0)]
+    sound = (p.finger_states == violinhand.FINGER_STATES.index("sound")) & on_time
     frames, fingers = np.nonzero(sound)
     errors = np.linalg.norm(
         p.fingertip_positions[frames, fingers] - held[p.finger_notes[frames, fingers]], axis=1
     )
     assert errors.max(initial=0.0) <= CONTACT_TOLERANCE_M
-    stopped = np.flatnonzero(p.notes.finger > 0)
+    stopped = np.flatnonzero((p.notes.finger > 0) & ~p.notes.late)
     arrival = np.ceil(p.notes.onset_s[stopped] * p.fps - 1e-9).astype(int)
     pads = p.fingertip_positions[arrival, p.notes.finger[stopped] - 1]
     assert np.linalg.norm(pads - held[stopped], axis=1).max(initial=0.0) <= CONTACT_TOLERANCE_M
+
+
+def check_late_only_where_impossible(p: violinhand.Performance) -> None:
+    """A note is late only after a leap that the hand would have to cover at more than half its
+    top speed on average from the onset of the note before (a smooth move peaks at 1.5 times
+    its mean, and the note before sounds for a while)."""
+    hand = violinhand.Hand.adult()
+    violin = violinhand.Violin()
+    notes = p.notes
+    assert p.late_arrivals == int(np.count_nonzero(notes.late))
+    for j in np.flatnonzero(notes.late):
+        before = np.flatnonzero((notes.onset_s < notes.onset_s[j]) & (notes.finger > 0))
+        assert len(before) > 0, f"note {j} is late with no note before it"
+        i = before[-1]
+        stops = [
+            violin.stop_point(
+                int(notes.string[k]),
+                int(notes.pitch[k]) - violin.open_pitch_midi[int(notes.string[k])],
+            ).pad_target
+            for k in (i, j)
+        ]
+        leap_m = abs(stops[1][0] - stops[0][0])
+        time_s = notes.onset_s[j] - notes.onset_s[i]
+        assert leap_m > 0.5 * hand.wrist_top_speed_mps * time_s, (j, leap_m, time_s)
 
 
 def check_joints_and_passive_fingertips(p: violinhand.Performance) -> None:

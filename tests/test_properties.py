@@ -8,6 +8,7 @@ are tested in test_fingering.py.)"""
 from __future__ import annotations
 
 import contextlib
+import os
 import re
 import signal
 from collections.abc import Iterator
@@ -198,9 +199,13 @@ def playable_melodies(draw: st.DrawFn, max_notes: int = 6) -> Score:
     return Score.from_notes(pitches, onsets, durations, tempo=tempo)
 
 
-# A few short scores: each animation takes a second or two, so a failure is reported as
-# found rather than shrunk (shrinking would animate hundreds of scores).
-@settings(max_examples=8, phases=[Phase.explicit, Phase.reuse, Phase.generate])
+# A few short scores: each animation takes up to a second or two, so a failure is reported as
+# found rather than shrunk (shrinking would animate hundreds of scores). CI plays a few;
+# VIOLINHAND_ANIMATE_EXAMPLES asks for more (with pytest's --hypothesis-seed to repeat a run).
+ANIMATE_EXAMPLES = int(os.environ.get("VIOLINHAND_ANIMATE_EXAMPLES", "8"))
+
+
+@settings(max_examples=ANIMATE_EXAMPLES, phases=[Phase.explicit, Phase.reuse, Phase.generate])
 @given(score=playable_melodies())
 def test_animate_plays_random_playable_scores_physically(score: Score) -> None:
     # At 30 fps: at 20 fps and below a passive fingertip may dip about a millimetre into a

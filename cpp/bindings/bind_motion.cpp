@@ -99,6 +99,7 @@ py::dict ToDict(const Performance& p) {
   auto finger = Empty<int32_t>({m});
   auto position = Empty<int32_t>({m});
   auto frame = Empty<int32_t>({m});
+  auto late = Empty<bool>({m});
   for (py::ssize_t j = 0; j < m; ++j) {
     const FingeredNote& note = p.notes[j];
     onset.mutable_at(j) = note.onset_s;
@@ -108,6 +109,7 @@ py::dict ToDict(const Performance& p) {
     finger.mutable_at(j) = note.finger;
     position.mutable_at(j) = note.position;
     frame.mutable_at(j) = note.hand_frame;
+    late.mutable_at(j) = p.late[j] != 0;
   }
   py::dict notes;
   notes["onset_s"] = onset;
@@ -117,6 +119,7 @@ py::dict ToDict(const Performance& p) {
   notes["finger"] = finger;
   notes["position"] = position;
   notes["hand_frame"] = frame;
+  notes["late"] = late;
   py::list names;
   for (std::string_view name : kGTermNames) names.append(std::string(name));
 
@@ -147,6 +150,7 @@ py::dict ToDict(const Performance& p) {
   out["refingered_notes"] = p.refingered_notes;
   out["infeasible_frames"] = p.infeasible_frames;
   out["approached_jumps"] = p.approached_jumps;
+  out["late_arrivals"] = p.late_arrivals;
   return out;
 }
 
@@ -164,6 +168,8 @@ void BindMotion(py::module_& m) {
       .def_readwrite("idle_height_m", &TimelineOptions::idle_height_m)
       .def_readwrite("min_sound_fraction", &TimelineOptions::min_sound_fraction)
       .def_readwrite("shift_speed_fraction", &TimelineOptions::shift_speed_fraction)
+      .def_readwrite("fastest_shift_fraction", &TimelineOptions::fastest_shift_fraction)
+      .def_readwrite("shift_min_sound_fraction", &TimelineOptions::shift_min_sound_fraction)
       .def_readwrite("keep_fingers_down", &TimelineOptions::keep_fingers_down)
       .def("validate", &TimelineOptions::Validate,
            "Raise ValueError naming the first bad setting.");

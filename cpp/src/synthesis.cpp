@@ -14,8 +14,8 @@ constexpr double kApproachSpeedShare = 0.9;
 // Shares of the way at the top speeds that NN mode tries, farthest first, toward a wrist it
 // cannot reach in one frame.
 constexpr double kTowardShares[] = {1.0, 0.75, 0.5, 0.25, 0.0};
-// Rounds of approaching a frame whose wrist lies beyond the top speeds.
-constexpr int kApproachRounds = 3;
+// An approach runs over the fewest frames at the top speeds, or this many times more.
+constexpr int kApproachLengthenings[] = {1, 2, 4, 8};
 // Rounds of aiming the thumb at the neck point nearest to where its pad got.
 constexpr int kThumbRounds = 4;
 // Frames between two calls of the progress callback.
@@ -79,6 +79,18 @@ glm::dvec3 NearestNeckPoint(const ViolinModel& violin, double x_lo, double x_hi,
   if (x_hi <= x_lo) return on_section(x_lo);
   return on_section(GoldenSection(x_lo, x_hi, 1e-6,
                                   [&](double x) { return glm::length(on_section(x) - point); }));
+}
+
+// Whether every pad that must be on the string is within `tolerance_m` of its target.
+bool StopsReached(const FrameTargets& targets, const FrameSolution& solution,
+                  double tolerance_m) {
+  for (int f = 0; f < kFingerCount; ++f) {
+    if (targets.pad_constrained[f] &&
+        glm::length(solution.pad_point[f] - targets.target[f]) > tolerance_m) {
+      return false;
+    }
+  }
+  return true;
 }
 
 // The first frame at or before `last` whose targets differ between two timelines, or
@@ -284,7 +296,9 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
   // feasible as it was.
   const auto approach = [&](int n, int lengthen, FrameSolution& solution,
                             WristSource& source) -> bool {
-    if (!solution.feasible) return false;  // nothing to set off for
+    // Nothing to set off for unless the stops are reached there (a finger in the air may
+    // still touch another: the frame before may avoid that no better).
+    if (!StopsReached(frame_targets[n], solution, options.wrist.feasible_residual_m)) return false;
     const WristState to = solution.pose.wrist;
     const double jump = overspeed(p.poses[n - 1].wrist, to);
     if (jump <= 1.0) return false;
@@ -317,8 +331,8 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
       worst_after = std::max(worst_after, overspeed(before.wrist, redone.back().pose.wrist));
       before = redone.back().pose;
     }
-    // NN mode tries longer approaches too (below), so each must get within the top speeds.
-    if (worst_after >= worst_before || (networks && worst_after > 1.0)) return false;
+    // Longer approaches are tried too (below), so each must get within the top speeds.
+    if (worst_after >= worst_before || worst_after > 1.0) return false;
     for (int j = base + 1; j < n; ++j) {
       record(j, frame_targets[j], redone[j - base - 1], WristSource::kApproaching);
     }
@@ -378,10 +392,12 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
       }
     }
     frame_targets[n] = targets;
-    // An approach may still leave a smaller jump: approach again, or over more frames.
-    for (int round = 0; n > 0 && round < kApproachRounds; ++round) {
-      if (!approach(n, 1, solution, source) && !approach(n, 2, solution, source) &&
-          !(networks && (approach(n, 4, solution, source) || approach(n, 8, solution, source)))) {
+    // The hand sets off over the fewest frames that get it there in time, or over more;
+    // not when it is on its way as fast as it can already (the frames before found no
+    // approach).
+    for (const int lengthen : kApproachLengthenings) {
+      if (n == 0 || p.wrist_source[n - 1] == WristSource::kSpeedLimited ||
+          approach(n, lengthen, solution, source)) {
         break;
       }
     }
@@ -413,6 +429,18 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
       if (!sounding_on_stops) solution = toward(kTowardShares[0]);
       source = WristSource::kApproaching;
     }
+    // The optimisation mode: a wrist that no approach brings within the top speeds lies where
+    // the hand cannot get in time. It goes toward it as fast as it can; a finger that then
+    // misses its sounding stop arrives late.
+    if (!networks && jump > 1.0) {
+      const WristState from = p.poses[n - 1].wrist, to = solution.pose.wrist;
+      const double u = kApproachSpeedShare / jump;
+      WristState wrist;
+      wrist.position = from.position + u * (to.position - from.position);
+      wrist.orientation = glm::slerp(from.orientation, to.orientation, u);
+      solution = solver.SolveWithWrist(targets, previous, dt, wrist);
+      source = WristSource::kSpeedLimited;
+    }
     record(n, targets, solution, source);
     previous = p.poses[n];
     ++n;
@@ -428,6 +456,20 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
       ++p.refingered_notes;
   }
   for (char feasible : p.feasible) p.infeasible_frames += feasible ? 0 : 1;
+  // Late: a sounding finger off its stop where the hand was held to its top speeds.
+  p.late.assign(notes.size(), 0);
+  for (int n = 0; n < frames; ++n) {
+    if (p.wrist_source[n] != WristSource::kSpeedLimited) continue;
+    const FrameTargets& targets = frame_targets[n];
+    for (int f = 0; f < kFingerCount; ++f) {
+      if (targets.state[f] == FingerState::kSound && targets.note[f] >= 0 &&
+          glm::length(p.fingertip_positions[n][f] - targets.target[f]) >
+              options.wrist.feasible_residual_m) {
+        p.late[targets.note[f]] = 1;
+      }
+    }
+  }
+  for (char is_late : p.late) p.late_arrivals += is_late;
   p.notes = std::move(notes);
   return p;
 }

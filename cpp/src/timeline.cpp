@@ -253,19 +253,28 @@ std::vector<HandShift> BuildShifts(const HandModel& hand, const std::vector<Posi
     const double end_s = runs[k].start_s - options.push_time_s;
     const double move_s =
         kSmoothStepPeak * distance / (options.shift_speed_fraction * hand.wrist_top_speed_mps);
-    const double fastest_move_s = kSmoothStepPeak * distance / hand.wrist_top_speed_mps;
+    const double fastest_move_s = kSmoothStepPeak * distance /
+                                  (options.fastest_shift_fraction * hand.wrist_top_speed_mps);
     const double earliest_s = std::max(previous_end_s, runs[k - 1].start_s);
     double start_s = std::max(earliest_s, end_s - move_s);
+    // The latest start from which the hand still gets there at its fastest.
+    const double latest_start_s = std::max(earliest_s, end_s - fastest_move_s);
     double released_s = start_s;
     for (Contact& c : contacts) {
       if (c.run >= static_cast<int>(k) || c.end_s + c.pull_time_s <= start_s) continue;
-      const double cut = std::max(start_s - c.pull_time_s,
-                                  c.EarliestEnd(options.min_sound_fraction, runs[k].start_s));
+      double cut = std::max(start_s - c.pull_time_s,
+                            c.EarliestEnd(options.min_sound_fraction, runs[k].start_s));
+      if (cut + c.pull_time_s > latest_start_s) {
+        // Even the fastest shift would start too late: the finger leaves its note earlier,
+        // as a violinist does before a leap.
+        cut = std::max(latest_start_s - c.pull_time_s,
+                       c.EarliestEnd(options.shift_min_sound_fraction, runs[k].start_s));
+      }
       c.end_s = std::min(c.end_s, cut);
       released_s = std::max(released_s, c.end_s + c.pull_time_s);
     }
-    // Past the notes' limit the move starts later and runs faster, up to the top speed; a
-    // shift with no time left at all starts as the old fingers lift.
+    // Past the notes' limit the move starts later and runs faster, up to the fastest; a
+    // shift with no time left at all starts as the old fingers lift (and arrives late).
     start_s = std::max(start_s, std::min(released_s, end_s - fastest_move_s));
     start_s = std::min(std::max(start_s, earliest_s), end_s);
     shifts.push_back({start_s, end_s, runs[k - 1].x_m, runs[k].x_m});
@@ -388,14 +397,23 @@ void TimelineOptions::Validate() const {
   RequireAtLeast(flight_arc_height_m, 0.0, "flight_arc_height_m");
   RequireAtLeast(idle_height_m, 0.0, "idle_height_m");
   RequireAtLeast(shift_speed_fraction, 1e-3, "shift_speed_fraction");
+  RequireAtLeast(fastest_shift_fraction, 1e-3, "fastest_shift_fraction");
   RequireAtLeast(min_flight_time_s, 0.0, "min_flight_time_s");
   if (!(min_sound_fraction >= 0.0 && min_sound_fraction < 1.0)) {
     throw std::invalid_argument("TimelineOptions.min_sound_fraction must lie in [0, 1), got " +
                                 std::to_string(min_sound_fraction));
   }
-  if (shift_speed_fraction > 1.0) {
-    throw std::invalid_argument("TimelineOptions.shift_speed_fraction must lie in (0, 1], got " +
-                                std::to_string(shift_speed_fraction));
+  if (shift_speed_fraction > 1.0 || fastest_shift_fraction > 1.0 ||
+      shift_speed_fraction > fastest_shift_fraction) {
+    throw std::invalid_argument(
+        "TimelineOptions.shift_speed_fraction and fastest_shift_fraction must lie in (0, 1], "
+        "the first no larger, got " + std::to_string(shift_speed_fraction) + " and " +
+        std::to_string(fastest_shift_fraction));
+  }
+  if (!(shift_min_sound_fraction >= 0.0 && shift_min_sound_fraction <= min_sound_fraction)) {
+    throw std::invalid_argument(
+        "TimelineOptions.shift_min_sound_fraction must lie in [0, min_sound_fraction], got " +
+        std::to_string(shift_min_sound_fraction));
   }
 }
 

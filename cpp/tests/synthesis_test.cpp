@@ -287,6 +287,39 @@ TEST(Synthesis, DoubleStopsFifthsAndRepeatsArePhysical) {
   ExpectPhysicalPerformance(DoubleStopsAndRepeats());
 }
 
+// E6 with the ring finger high on the E string, then B3 with the first finger in first
+// position: 13.5 cm down the fingerboard after `first_s` seconds.
+std::vector<FingeredNote> Leap(double first_s) {
+  std::vector<FingeredNote> notes = Notes({{kStringE, 16, 3, 8}, {kStringG, 4, 1, 1}}, first_s);
+  notes[1].duration_s = 0.5;
+  return notes;
+}
+
+TEST(Synthesis, ALeapInTimeArrivesOnTimeWithinTheTopSpeeds) {
+  const HandModel hand = HandModel::Adult();
+  const ViolinModel violin;
+  const SynthesisOptions options;
+  const Performance p = Synthesize(hand, violin, Leap(0.6), options);
+  ExpectPhysical(p, hand, violin, options);
+  EXPECT_EQ(p.late_arrivals, 0);
+}
+
+TEST(Synthesis, ALeapTooFastForAnyHandArrivesLateWithinTheTopSpeeds) {
+  // 13.5 cm in a tenth of a second: faster than the hand's top speed even at once.
+  const HandModel hand = HandModel::Adult();
+  const ViolinModel violin;
+  const SynthesisOptions options;
+  ASSERT_GT(StopDistance(violin, 13) - StopDistance(violin, 2), 0.1 * hand.wrist_top_speed_mps);
+  const Performance p = Synthesize(hand, violin, Leap(0.1), options);
+  const Physics r = Check(p, hand, violin, options);
+  EXPECT_LE(r.wrist_speed_mps, hand.wrist_top_speed_mps);
+  EXPECT_LE(r.wrist_turn_rate_rad_s, options.wrist_top_turn_rate_rad_s);
+  EXPECT_EQ(p.late_arrivals, 1);
+  ASSERT_EQ(p.late.size(), 2u);
+  EXPECT_EQ(p.late[0], 0);
+  EXPECT_EQ(p.late[1], 1);
+}
+
 }  // namespace
 }  // namespace violinhand
 

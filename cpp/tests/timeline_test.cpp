@@ -328,6 +328,37 @@ TEST(Timeline, AShiftMovesTheHandSmoothlyWithinItsTopSpeed) {
             1e-12);
 }
 
+TEST(Timeline, ALeapTakesItsTimeFromTheNoteBefore) {
+  // E6 with the ring finger high on the E string (the hand 17 cm from the nut), then B3 with
+  // the first finger in first position: 13.5 cm down, which the hand covers at its fastest
+  // only if the E6 is left well before half its length.
+  const HandModel hand = HandModel::Adult();
+  const TimelineOptions options;
+  const double d = 0.6;
+  const Timeline timeline = BuildTimeline(
+      ViolinModel(), hand, {Note(0, d, kStringE, 16, 3, 8), Note(d, d, kStringG, 4, 1, 1)},
+      options);
+  ASSERT_EQ(timeline.shifts.size(), 1u);
+  const HandShift& shift = timeline.shifts[0];
+  double fastest = 0.0;
+  const double dt = 1e-4;
+  for (double t = 0.0; t < 2 * d; t += dt) {
+    const double v = (timeline.HandPositionAt(t + dt) - timeline.HandPositionAt(t)) / dt;
+    fastest = std::max(fastest, std::abs(v));
+  }
+  EXPECT_GT(fastest, options.shift_speed_fraction * hand.wrist_top_speed_mps);
+  EXPECT_LE(fastest, options.fastest_shift_fraction * hand.wrist_top_speed_mps * (1 + 1e-3));
+  // The ring finger is off the string before the hand moves: its note is cut below the
+  // usual share, not below the leap's.
+  const FingerSegment* sound = FindSegment(timeline, kRing, FingerState::kSound, 0);
+  const FingerSegment* pull = FindSegment(timeline, kRing, FingerState::kPull, 0);
+  ASSERT_TRUE(sound && pull);
+  EXPECT_LE(pull->end_s, shift.start_s + 1e-12);
+  EXPECT_LT(sound->end_s - sound->start_s, options.min_sound_fraction * d);
+  EXPECT_GE(sound->end_s - sound->start_s, options.shift_min_sound_fraction * d - 1e-12);
+  EXPECT_DOUBLE_EQ(shift.end_s, d - options.push_time_s);
+}
+
 TEST(Timeline, FlightsStartFromTheRealFingertip) {
   Timeline timeline = Build({Note(1.0, 0.5, kStringA, 4, 2)});
   const FingerSegment* flight = FindSegment(timeline, kMiddle, FingerState::kPreFly);

@@ -1536,6 +1536,12 @@ class TimelineOptions:
         Raise ValueError naming the first bad setting.
         """
     @property
+    def fastest_shift_fraction(self) -> float:
+        ...
+    @fastest_shift_fraction.setter
+    def fastest_shift_fraction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def flight_arc_height_m(self) -> float:
         ...
     @flight_arc_height_m.setter
@@ -1576,6 +1582,12 @@ class TimelineOptions:
         ...
     @push_time_s.setter
     def push_time_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def shift_min_sound_fraction(self) -> float:
+        ...
+    @shift_min_sound_fraction.setter
+    def shift_min_sound_fraction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def shift_speed_fraction(self) -> float:

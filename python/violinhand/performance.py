@@ -16,11 +16,13 @@ Per frame (N frames at `fps` from time 0, the score's first beat), violin frame,
   bowed string(s), -1 padded
 
 Per note (index-aligned with the score): `notes` (onset_s, duration_s, pitch, string, finger,
-position, hand_frame). Diagnostics: g_terms (N, K) with g_term_names, evaluations and
-iterations per frame, feasible (N,), thumb_residual_m (N,), wrist_source (N,) codes of
+position, hand_frame, and late: whether its finger reached its stop only after the note began,
+the hand held to its top speeds). Diagnostics: g_terms (N, K) with g_term_names, evaluations
+and iterations per frame, feasible (N,), thumb_residual_m (N,), wrist_source (N,) codes of
 WRIST_SOURCES (where each frame's wrist came from), and per piece refingerings (times
-the fingering search was asked again), refingered_notes, infeasible_frames and
-approached_jumps (solved wrists beyond the top speeds, reached over the frames before them).
+the fingering search was asked again), refingered_notes, infeasible_frames,
+approached_jumps (solved wrists beyond the top speeds, reached over the frames before them)
+and late_arrivals (late notes).
 """
 
 from __future__ import annotations
@@ -41,8 +43,17 @@ FINGER_STATES = ("idle", "pre_fly", "push", "sound", "pull", "post_fly")
 # Where a frame's wrist came from (C++ WristSource): Powell on G; the wrist networks; the
 # networks', polished by Powell where they left a stop out of reach; NN mode's drift to the
 # rest pose with no finger on the string; solved again on the way to a jump of the wrist;
-# the networks', moved onto the stops they left out of reach.
-WRIST_SOURCES = ("optimised", "networks", "polished", "rest_drift", "approaching", "reached")
+# the networks', moved onto the stops they left out of reach; the optimisation mode's wrist
+# held to the top speeds where no approach got there in time.
+WRIST_SOURCES = (
+    "optimised",
+    "networks",
+    "polished",
+    "rest_drift",
+    "approaching",
+    "reached",
+    "speed_limited",
+)
 
 
 def _frozen(values: Any, dtype: type) -> np.ndarray:
@@ -62,12 +73,14 @@ class PerformanceNotes:
     finger: np.ndarray
     position: np.ndarray
     hand_frame: np.ndarray
+    late: np.ndarray
 
     def __post_init__(self) -> None:
         for name in ("onset_s", "duration_s"):
             object.__setattr__(self, name, _frozen(getattr(self, name), np.float64))
         for name in ("pitch", "string", "finger", "position", "hand_frame"):
             object.__setattr__(self, name, _frozen(getattr(self, name), np.int32))
+        object.__setattr__(self, "late", _frozen(self.late, np.bool_))
 
     def __len__(self) -> int:
         return len(self.pitch)
@@ -131,6 +144,7 @@ class Performance:
     refingered_notes: int
     infeasible_frames: int
     approached_jumps: int
+    late_arrivals: int
     compute_s: float
 
     def __init__(self, arrays: dict[str, Any], compute_s: float = 0.0) -> None:
@@ -153,6 +167,7 @@ class Performance:
         self.refingered_notes = int(arrays["refingered_notes"])
         self.infeasible_frames = int(arrays["infeasible_frames"])
         self.approached_jumps = int(arrays["approached_jumps"])
+        self.late_arrivals = int(arrays["late_arrivals"])
         self.compute_s = float(compute_s)
 
     def __len__(self) -> int:

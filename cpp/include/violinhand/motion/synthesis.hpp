@@ -77,6 +77,10 @@ enum class WristSource : int {
   kRestDrift = 3,    ///< NN mode with no constrained finger: drifting to the rest pose
   kApproaching = 4,  ///< on the way to a wrist beyond the top speeds, solved again
   kReached = 5,      ///< the networks', moved onto the stops (WristRepair::reach_iterations)
+  /// The optimisation mode's wrist beyond the top speeds that no approach from the frames
+  /// before reached: the wrist on its way there as fast as the hand goes, the fingers solved
+  /// for it (a finger may then reach its stop late).
+  kSpeedLimited = 6,
 };
 
 /// The result: per frame (N frames at fps from time 0), per note, and diagnostics.
@@ -107,6 +111,10 @@ struct Performance {
   /// Times a solved wrist lay beyond the top speeds from the frame before and was reached
   /// over the frames before it instead.
   int approached_jumps = 0;
+  /// Per note, index-aligned with the score: 1 when its finger reached its stop only after
+  /// the note began, because the hand could not get there in time (kSpeedLimited frames).
+  std::vector<char> late;
+  int late_arrivals = 0;  ///< notes that are late
 
   /// Names of the G terms, in the order of g_terms' columns.
   static std::array<std::string_view, kGTermCount> GTermNames() { return kGTermNames; }

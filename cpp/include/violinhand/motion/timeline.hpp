@@ -95,6 +95,14 @@ struct TimelineOptions {
   double min_sound_fraction = 0.5;
   /// Share of the wrist's top speed that a shift's smooth hand motion reaches at its peak.
   double shift_speed_fraction = 0.5;
+  /// Where the notes leave less time, a shift runs faster, up to this share of the top speed
+  /// at its peak: the wrist also crosses strings and turns on the way, and the driver holds
+  /// it to the top speeds in all three.
+  double fastest_shift_fraction = 0.8;
+  /// Where even the fastest shift would start too late, the note before it is cut down to
+  /// this share of its duration (the finger leaves early, as before a leap); past that the
+  /// hand arrives late.
+  double shift_min_sound_fraction = 0.25;
   /// Keep a finger down while later notes on the same string are played by fingers ahead of
   /// it (closer to the bridge) in the same position, as violinists do.
   bool keep_fingers_down = true;
