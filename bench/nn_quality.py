@@ -10,9 +10,10 @@ each kind of network in the weights (the paper's set and the single network):
   and against the training-mode optimiser on that frame's targets alone (what the networks
   learn: the optimisation mode's wrist also depends on where the frames before left it);
 - the share of frames in which IK from the frame before reaches every stop (within 0.5 mm)
-  at the networks' wrist, before any polish;
+  at the networks' wrist, before any repair, and after NN mode's reach steps (no polish);
 - G of the optimisation mode at the networks' wrist and at the optimised one;
-- each kind's NN-mode performance of the same piece: frames the optimiser had to polish,
+- each kind's NN-mode performance of the same piece: frames the reach steps moved onto the
+  stops, frames the optimiser had to polish,
   infeasible frames, and how much faster than the music it is computed (CPU time of
   animate(), fingering included, beside the optimisation mode's).
 
@@ -122,12 +123,14 @@ def summarise(rows: list[dict[str, np.ndarray]], runs: list[dict[str, float]]) -
             float(np.percentile(orientation_t, 95)),
         ],
         "reaches_share": float(c["reaches"].mean()),
+        "reaches_after_steps_share": float(c["reaches_after_steps"].mean()),
         "feasible_share": float(c["feasible"].mean()),
         "g_optimised_median": float(np.median(c["g_optimised"])),
         "g_networks_median": float(np.median(c["g_predicted"])),
         "g_optimised_mean": float(np.mean(c["g_optimised"])),
         "g_networks_mean": float(np.mean(c["g_predicted"])),
         "polished_share": sum(r["polished"] for r in runs) / sum(r["frames"] for r in runs),
+        "reached_share": sum(r["reached"] for r in runs) / sum(r["frames"] for r in runs),
         "infeasible_frames": int(sum(r["infeasible"] for r in runs)),
         "times_real_time": music / sum(r["compute_s"] for r in runs),
     }
@@ -146,6 +149,7 @@ def main() -> None:
     rows: dict[str, list] = {kind: [] for kind in kinds}
     runs: dict[str, list] = {kind: [] for kind in (*kinds, "optimize")}
     polished = violinhand.WRIST_SOURCES.index("polished")
+    reached = violinhand.WRIST_SOURCES.index("reached")
     scores = [load(source, part, bars) for _, source, part, bars in PIECES]
     for (label, *_), score in zip(PIECES, scores, strict=True):
         optimised, cpu_s = timed(score, args.fps, "optimize", None)
@@ -156,6 +160,7 @@ def main() -> None:
                 "compute_s": cpu_s,
                 "frames": len(optimised),
                 "polished": 0,
+                "reached": 0,
                 "infeasible": optimised.infeasible_frames,
             }
         )
@@ -168,6 +173,7 @@ def main() -> None:
                     "compute_s": cpu_s,
                     "frames": len(nn),
                     "polished": int(np.count_nonzero(nn.wrist_source == polished)),
+                    "reached": int(np.count_nonzero(nn.wrist_source == reached)),
                     "infeasible": nn.infeasible_frames,
                 }
             )
@@ -212,8 +218,16 @@ def main() -> None:
             lambda k: f"{100 * k['reaches_share']:.1f} %",
         ),
         (
+            "IK reaches every stop after NN mode's reach steps",
+            lambda k: f"{100 * k['reaches_after_steps_share']:.1f} %",
+        ),
+        (
             "G median: networks' wrist / optimised",
             lambda k: f"{k['g_networks_median']:.3g} / {k['g_optimised_median']:.3g}",
+        ),
+        (
+            "NN mode: frames moved onto the stops by the reach steps",
+            lambda k: f"{100 * k['reached_share']:.1f} %",
         ),
         (
             "NN mode: frames polished by the optimiser",

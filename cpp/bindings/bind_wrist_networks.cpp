@@ -243,7 +243,7 @@ py::dict ComparisonArrays(const std::vector<NetworkWristComparison>& rows) {
   const py::ssize_t six = kWristParameterCount, terms = kGTermCount;
   IntArray frame({n}), member({n});
   DoubleArray optimised({n, six}), training({n, six}), predicted({n, six});
-  BoolArray training_feasible({n}), reaches({n}), feasible({n});
+  BoolArray training_feasible({n}), reaches({n}), feasible({n}), reaches_after_steps({n});
   DoubleArray g_optimised({n}), g_predicted({n}), terms_optimised({n, terms}),
       terms_predicted({n, terms});
   for (py::ssize_t k = 0; k < n; ++k) {
@@ -257,6 +257,7 @@ py::dict ComparisonArrays(const std::vector<NetworkWristComparison>& rows) {
     }
     training_feasible.mutable_at(k) = c.training_feasible;
     reaches.mutable_at(k) = c.reaches;
+    reaches_after_steps.mutable_at(k) = c.reaches_after_steps;
     feasible.mutable_at(k) = c.feasible;
     g_optimised.mutable_at(k) = c.g_optimised;
     g_predicted.mutable_at(k) = c.g_predicted;
@@ -273,6 +274,7 @@ py::dict ComparisonArrays(const std::vector<NetworkWristComparison>& rows) {
   d["predicted"] = predicted;
   d["training_feasible"] = training_feasible;
   d["reaches"] = reaches;
+  d["reaches_after_steps"] = reaches_after_steps;
   d["feasible"] = feasible;
   d["g_optimised"] = g_optimised;
   d["g_predicted"] = g_predicted;
@@ -464,7 +466,8 @@ void BindWristNetworks(py::module_& m) {
       "optimisation-mode performance (its notes dict and per-frame poses at fps): per frame "
       "(M rows) frame, member, the wrist parameters (M, 6) optimised, training (the "
       "training-mode optimiser on the frame's targets) and predicted, training_feasible, "
-      "reaches (IK puts every stop within 0.5 mm at the networks' wrist), feasible, and "
+      "reaches (IK puts every stop within 0.5 mm at the networks' wrist), feasible, "
+      "reaches_after_steps (the same after NN mode's reach steps), and "
       "the optimisation mode's G (and its terms) at the optimised and the predicted wrist.");
 }
 

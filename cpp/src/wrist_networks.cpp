@@ -650,10 +650,16 @@ std::vector<NetworkWristComparison> CompareNetworkWrists(
     const FrameSolution at =
         optimisation.SolveWithWrist(t, previous, dt, FromWristParameters(wrist, c.predicted));
     c.feasible = at.feasible;
-    c.reaches = true;
+    WristRepair steps_only = NetworkWristOptions::DefaultRepair();
+    steps_only.polish_infeasible = false;
+    const FrameSolution stepped = optimisation.SolveWithWrist(
+        t, previous, dt, FromWristParameters(wrist, c.predicted), steps_only);
+    c.reaches = c.reaches_after_steps = true;
     for (int f = 0; f < kFingerCount; ++f) {
       if (t.pad_constrained[f]) {
         c.reaches &= glm::distance(at.pad_point[f], t.target[f]) <= wrist.feasible_residual_m;
+        c.reaches_after_steps &=
+            glm::distance(stepped.pad_point[f], t.target[f]) <= wrist.feasible_residual_m;
       }
     }
     if (progress) progress(static_cast<int>(k) + 1, static_cast<int>(frames.size()));

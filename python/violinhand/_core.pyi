@@ -1700,7 +1700,7 @@ def bone_segments(hand: Hand | None = None) -> dict:
     """
 def compare_network_wrists(networks: WristNetworks, notes: dict, wrist_position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], wrist_orientation: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], finger_angles: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], thumb_angles: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], fps: typing.SupportsFloat | typing.SupportsIndex, hand: Hand, violin: Violin, training: WristExampleOptions, progress: collections.abc.Callable[[int, int], None] = None) -> dict:
     """
-    The networks against the optimiser on every frame with a constrained finger of an optimisation-mode performance (its notes dict and per-frame poses at fps): per frame (M rows) frame, member, the wrist parameters (M, 6) optimised, training (the training-mode optimiser on the frame's targets) and predicted, training_feasible, reaches (IK puts every stop within 0.5 mm at the networks' wrist), feasible, and the optimisation mode's G (and its terms) at the optimised and the predicted wrist.
+    The networks against the optimiser on every frame with a constrained finger of an optimisation-mode performance (its notes dict and per-frame poses at fps): per frame (M rows) frame, member, the wrist parameters (M, 6) optimised, training (the training-mode optimiser on the frame's targets) and predicted, training_feasible, reaches (IK puts every stop within 0.5 mm at the networks' wrist), feasible, reaches_after_steps (the same after NN mode's reach steps), and the optimisation mode's G (and its terms) at the optimised and the predicted wrist.
     """
 def fingering_hand_span(hand: Hand, options: HandSpanOptions | None = None) -> HandSpan:
     """

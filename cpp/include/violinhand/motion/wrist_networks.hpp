@@ -346,6 +346,8 @@ struct NetworkWristComparison {
   /// target; and the whole frame is feasible (FrameSolver's check, collisions included).
   bool reaches = false;
   bool feasible = false;
+  /// The same after NN mode's reach steps (NetworkWristOptions::DefaultRepair, no polish).
+  bool reaches_after_steps = false;
   /// G of the optimisation mode in this frame (previous frame's pose as the optimisation
   /// mode had it), at the optimised wrist and at the networks' wrist, with their terms.
   double g_optimised = 0.0;
