@@ -316,6 +316,12 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
     std::vector<FrameSolution> redone;
     HandPose before = p.poses[base];
     double worst_after = 0.0;
+    // NN mode moves a wrist on the way that misses the stops onto them, as its networks'.
+    WristRepair on_the_way;
+    if (networks) {
+      on_the_way = options.networks.repair;
+      on_the_way.polish_infeasible = false;
+    }
     for (int j = base + 1; j <= n; ++j) {
       // The wrist on the way (for the frame itself: the wrist it was solved with); where
       // the fingers cannot follow that wrist, the frame is optimised again with its
@@ -324,9 +330,13 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
       HandPose anchor = before;
       anchor.wrist.position = start.position + u * (to.position - start.position);
       anchor.wrist.orientation = glm::slerp(start.orientation, to.orientation, u);
-      redone.push_back(solver.SolveWithWrist(frame_targets[j], before, dt, anchor.wrist));
-      if (!redone.back().feasible) redone.back() = solver.Solve(frame_targets[j], anchor, dt);
       const bool was_feasible = j < n ? p.feasible[j] != 0 : solution.feasible;
+      redone.push_back(
+          solver.SolveWithWrist(frame_targets[j], before, dt, anchor.wrist, on_the_way));
+      // (NN mode keeps a frame infeasible before as its reach steps leave it.)
+      if (!redone.back().feasible && (!networks || was_feasible)) {
+        redone.back() = solver.Solve(frame_targets[j], anchor, dt);
+      }
       if (was_feasible && !redone.back().feasible) return false;
       worst_after = std::max(worst_after, overspeed(before.wrist, redone.back().pose.wrist));
       before = redone.back().pose;

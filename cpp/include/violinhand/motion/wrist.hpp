@@ -96,15 +96,17 @@ struct WristOptions {
   /// Change of the wrist's orientation: 0.1 rad (6 degrees), what the wrist turns between
   /// neighbouring strings.
   double shift_rotation_scale_rad = 0.1;
-  /// A weak pull toward the reference wrist of the frame's hand position, so that a long
-  /// run of frames cannot drift the hand into a contorted pose: 1/100 of the shift's
-  /// weight, with twice its scales. Stronger, the optimisation mode's wrist would depend
-  /// less on where the frames before left it (at 0.5, 4.3 mm and 2.7 degrees on average
-  /// from the settled training-mode optimum of the same targets instead of 19 mm and 15
-  /// degrees, on the paper's piece 1 and Mozart K. 155 bars 1-16), but it pulls the hand
-  /// toward the next position's frame while the last stop still sounds and turns the
-  /// wrist faster than it can on leaps (tests/test_properties.py finds them).
-  double weight_wrist_rest = 0.01;
+  /// A pull toward the reference wrist of the frame's hand position, half the shift's
+  /// weight with twice its scales: the hand keeps its frame in each position (Galamian
+  /// 1962, ch. 2) and a long run of frames cannot drift it into a contorted pose. Much
+  /// weaker, the shift term alone holds a wrist that reaches the stops wherever the frames
+  /// before left it: at weight 0.01 the optimisation mode's wrist lies 19 mm and 15 degrees
+  /// on average from the settled training-mode optimum of the same targets (the paper's
+  /// piece 1 and Mozart K. 155 bars 1-16), at 0.5 4.3 mm and 2.7 degrees, so that networks
+  /// that see only the fingertips can follow it. At par with the shift (1: 3.5 mm, 2.2
+  /// degrees) it drags the hand toward the next position's frame while the last stop still
+  /// sounds, faster than the wrist turns (the paper's piece 2).
+  double weight_wrist_rest = 0.5;
   double rest_position_scale_m = 0.02;
   double rest_rotation_scale_rad = 0.2;
   /// Finger crossings: neighbouring fingertips out of order along the hand's +Y (index to
