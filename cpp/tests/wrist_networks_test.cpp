@@ -462,14 +462,20 @@ TEST(NetworkMode, NoConstrainedFingerDriftsToTheRestPoseWithTheTimeConstant) {
   EXPECT_LT((got - expected).norm(), 1e-12);
 }
 
+// The frame the optimisation mode settles into from the rest pose, holding t's stops.
+FrameSolution Settled(FrameSolver& solver, const FrameTargets& t) {
+  HandPose pose = solver.RestPose(t.hand_position_x_m);
+  FrameSolution optimised;
+  for (int k = 0; k < 5; ++k) pose = (optimised = solver.Solve(t, pose, kDt60)).pose;
+  return optimised;
+}
+
 TEST(NetworkMode, TheWristFollowsTheNetworksAtMostAtTheHandsTopSpeed) {
   Fixture fx;
   FrameSolver solver(fx.hand, fx.violin, fx.options);
   const FrameTargets t = Stopped(fx.violin, StopDistance(fx.violin, 2), {{1, 2, 4}});
   // Predict where the optimiser puts this frame.
-  HandPose pose = solver.RestPose(t.hand_position_x_m);
-  FrameSolution optimised;
-  for (int k = 0; k < 5; ++k) pose = (optimised = solver.Solve(t, pose, kDt60)).pose;
+  const FrameSolution optimised = Settled(solver, t);
   const WristParameters target = ToWristParameters(fx.options, optimised.pose.wrist);
   const WristNetworks set = ConstantSet(target);
   WristNetworkWorkspace workspace = set.MakeWorkspace();
@@ -512,9 +518,7 @@ TEST(NetworkMode, APolishFromTheNetworksWristReachesAStopTheyMiss) {
   Fixture fx;
   FrameSolver solver(fx.hand, fx.violin, fx.options);
   const FrameTargets t = Stopped(fx.violin, StopDistance(fx.violin, 2), {{0, 1, 2}, {2, 1, 5}});
-  HandPose pose = solver.RestPose(t.hand_position_x_m);
-  FrameSolution optimised;
-  for (int k = 0; k < 5; ++k) pose = (optimised = solver.Solve(t, pose, kDt60)).pose;
+  const FrameSolution optimised = Settled(solver, t);
   ASSERT_TRUE(optimised.feasible);
   // Networks that put the wrist 3 cm too far from the fingerboard: the pads fall short.
   WristParameters wrong = ToWristParameters(fx.options, optimised.pose.wrist);
@@ -549,9 +553,7 @@ TEST(NetworkMode, ReachStepsMoveTheNetworksWristOntoTheStopsWithoutPowell) {
   Fixture fx;
   FrameSolver solver(fx.hand, fx.violin, fx.options);
   const FrameTargets t = Stopped(fx.violin, StopDistance(fx.violin, 2), {{0, 1, 2}, {2, 1, 5}});
-  HandPose pose = solver.RestPose(t.hand_position_x_m);
-  FrameSolution optimised;
-  for (int k = 0; k < 5; ++k) pose = (optimised = solver.Solve(t, pose, kDt60)).pose;
+  const FrameSolution optimised = Settled(solver, t);
   ASSERT_TRUE(optimised.feasible);
   WristParameters wrong = ToWristParameters(fx.options, optimised.pose.wrist);
   wrong[2] += 0.03;
