@@ -255,7 +255,9 @@ int FrameSolver::ReachStops(const WristRepair& repair, WristState& wrist) {
     SolveDigitIkInBase(hand_.digits[f], TargetInDigitBase(hand_, wrist, f, targets_.target[f]),
                        options_.ik, ik_start_[f], angles[f]);
   }
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kUnknowns, kUnknowns> normal;
+  // Fixed-size storage: the steps allocate nothing, as the rest of the solver.
+  using Square = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kUnknowns, kUnknowns>;
+  Square normal, damped;
   Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kUnknowns, 1> rhs, damping, x;
   int step = 0;
   for (; step < repair.reach_iterations; ++step) {
@@ -292,9 +294,9 @@ int FrameSolver::ReachStops(const WristRepair& repair, WristState& wrist) {
     damping.setConstant(unknowns, kAngleDamping * pad_travel);
     damping.head<6>().setConstant(kWristDamping * pad_travel);
     for (int pass = 0; pass < 2; ++pass) {
-      Eigen::MatrixXd a = normal;
-      a.diagonal() += damping;
-      x = a.ldlt().solve(rhs);
+      damped = normal;
+      damped.diagonal() += damping;
+      x = damped.ldlt().solve(rhs);
       bool held_more = false;
       for (int f = 0; f < kFingerCount; ++f) {
         if (!targets_.pad_constrained[f]) continue;
