@@ -520,7 +520,8 @@ TEST(NetworkMode, APolishFromTheNetworksWristReachesAStopTheyMiss) {
   const FrameTargets t = Stopped(fx.violin, StopDistance(fx.violin, 2), {{0, 1, 2}, {2, 1, 5}});
   const FrameSolution optimised = Settled(solver, t);
   ASSERT_TRUE(optimised.feasible);
-  // Networks that put the wrist 3 cm too far from the fingerboard: the pads fall short.
+  // Networks that put the wrist 3 cm too close to the fingerboard: a knuckle goes into the
+  // instrument (the stops stay within reach; the reach steps below take a wrist too far).
   WristParameters wrong = ToWristParameters(fx.options, optimised.pose.wrist);
   wrong[2] -= 0.03;
   const WristNetworks set = ConstantSet(wrong);
