@@ -5,11 +5,10 @@
 #include <stdexcept>
 #include <string>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
-#include <ceres/jet.h>
 
 #include "digit_chain.hpp"
+#include "sincos.hpp"
 
 namespace violinhand {
 
@@ -36,7 +35,6 @@ void IkOptions::Validate() const {
 
 namespace {
 
-using Jet = ceres::Jet<double, kFreeAnglesPerDigit>;
 using Vector3 = Eigen::Vector3d;
 using Matrix3 = Eigen::Matrix3d;
 
@@ -57,40 +55,79 @@ struct Point {
   Vector3 r;           // pad(q) - target, metres
   Matrix3 jacobian;    // dr/dq, metres per radian
   double cost = 0.0;   // |r|^2
+  // The chain in the digit's plane (digit_chain.hpp), for the second derivatives: the pad
+  // point (u, w), which is also its arm about joint 1 (at the base's origin); its arm about
+  // flexion 2, arm_2 = (pad - joint 2) + k (pad - joint 3) with k the coupling ratio (flexion 2
+  // turns joint 2, and joint 3 k times as far); the distal arm pad - joint 3; the abduction's
+  // cosine and sine.
+  double pad_u = 0.0, pad_w = 0.0;
+  double arm2_u = 0.0, arm2_w = 0.0;
+  double distal_u = 0.0, distal_w = 0.0;
+  double cos_abduction = 1.0, sin_abduction = 0.0;
 };
 
-// Residual and Jacobian from one pass of the chain on jets.
+// Residual and Jacobian from one pass of the planar chain, its cosines and sines in one
+// vectorised call (the forward kinematics' own). Turning a flexion angle by dq moves a point
+// of the plane beyond its joint by dq times its arm (the vector from the joint to it) turned
+// a right angle toward the palm, (u, w) -> (w, -u): flexion 1 turns the whole chain about the
+// base's origin, flexion 2 turns joint 2 onward and, through the coupling, joint 3 onward k
+// times as fast. The abduction turns the plane about the base's +Z. The values of automatic
+// differentiation of the chain (the tests hold them against it) from one sine and cosine per
+// angle.
 void EvaluateFirstOrder(const DigitModel& digit, const Vector3& target, Point& p) {
-  Jet pad[3];
-  internal::DigitPadPoint(digit, Jet(p.q[0], 0), Jet(p.q[1], 1), Jet(p.q[2], 2), pad);
-  for (int i = 0; i < 3; ++i) {
-    p.r[i] = pad[i].a - target[i];
-    p.jacobian.row(i) = pad[i].v.transpose();
-  }
+  double angles[internal::kChainAngleCount], cosines[internal::kChainAngleCount],
+      sines[internal::kChainAngleCount];
+  internal::ChainAngles(digit, p.q[0], p.q[1], p.q[2], digit.flexion3_ratio * p.q[2], angles);
+  internal::SinCosMany(internal::kChainAngleCount, angles, cosines, sines);
+  internal::PlanarDigit<double> c;
+  internal::EvaluatePlanarDigit(digit, cosines, sines, c);
+  const double k = digit.flexion3_ratio;
+  p.pad_u = c.pad_u;
+  p.pad_w = c.pad_w;
+  p.distal_u = c.pad_u - c.u[1];
+  p.distal_w = c.pad_w - c.w[1];
+  p.arm2_u = (c.pad_u - c.u[0]) + k * p.distal_u;
+  p.arm2_w = (c.pad_w - c.w[0]) + k * p.distal_w;
+  p.cos_abduction = c.cos_abduction;
+  p.sin_abduction = c.sin_abduction;
+  // In-plane velocities (du, dw) per radian of flexion 1 and flexion 2.
+  const double du0 = c.pad_w, dw0 = -c.pad_u;
+  const double du2 = p.arm2_w, dw2 = -p.arm2_u;
+  const double ca = c.cos_abduction, sa = c.sin_abduction;
+  p.r = Vector3(c.pad_u * ca, c.pad_u * sa, c.pad_w) - target;
+  p.jacobian << du0 * ca, -c.pad_u * sa, du2 * ca,  //
+      du0 * sa, c.pad_u * ca, du2 * sa,             //
+      dw0, 0.0, dw2;
   p.cost = p.r.squaredNorm();
 }
 
-// Step of the central differences of the exact gradient (radians): truncation error
-// ~ h^2 |d4 pad| ~ 1e-10 relative, round-off ~ 1e-16 / h.
-constexpr double kCurvatureStep = 1e-5;
-
 // The curvature sum_i r_i d2 pad_i / dq2 that turns Gauss-Newton into Newton: the Hessian of
-// pad(q).r with r held, from central differences of its automatically differentiated
-// gradient J(q)^T r.
-Matrix3 Curvature(const DigitModel& digit, const Vector3& target, const Point& p) {
+// pad(q).r with r held. Turning twice by a right angle reverses an arm, so the second
+// derivative of the in-plane pad by two flexion angles is minus the arm they share: the whole
+// chain for (1, 1), arm_2 for (1, 2), and arm_2 + k (1 + k) (pad - joint 3) for (2, 2). With
+// r = (r_x, r_y, r_z) and the plane's in-plane part of r along its +X, r_x cos a + r_y sin a,
+// and across it, -r_x sin a + r_y cos a: the abduction's own second derivative turns the pad
+// back along -u.
+Matrix3 Curvature(const DigitModel& digit, const Point& p) {
+  const double k = digit.flexion3_ratio;
+  const double ca = p.cos_abduction, sa = p.sin_abduction;
+  const double along = p.r[0] * ca + p.r[1] * sa;
+  const double across = -p.r[0] * sa + p.r[1] * ca;
+  const double r_w = p.r[2];
+  const auto turned_twice = [&](double u, double w) { return -(along * u + r_w * w); };
   Matrix3 curvature;
-  Point shifted;
-  for (int k = 0; k < 3; ++k) {
-    Vector3 column = Vector3::Zero();
-    for (const double sign : {1.0, -1.0}) {
-      shifted.q = p.q;
-      shifted.q[k] += sign * kCurvatureStep;
-      EvaluateFirstOrder(digit, target, shifted);
-      column += sign * shifted.jacobian.transpose() * p.r;
-    }
-    curvature.col(k) = column / (2.0 * kCurvatureStep);
-  }
-  return 0.5 * (curvature + curvature.transpose());
+  curvature(0, 0) = turned_twice(p.pad_u, p.pad_w);
+  curvature(0, 2) = turned_twice(p.arm2_u, p.arm2_w);
+  curvature(2, 2) =
+      turned_twice(p.arm2_u + k * (1.0 + k) * p.distal_u, p.arm2_w + k * (1.0 + k) * p.distal_w);
+  curvature(1, 1) = -along * p.pad_u;
+  // d/da of the in-plane velocity du along the turned +X: du times the turned +Y.
+  curvature(0, 1) = across * p.pad_w;
+  curvature(1, 2) = across * p.arm2_w;
+  curvature(1, 0) = curvature(0, 1);
+  curvature(2, 0) = curvature(0, 2);
+  curvature(2, 1) = curvature(1, 2);
+  return curvature;
 }
 
 // The projected Newton direction: solves `hessian` d = -gradient on the free angles. An angle
@@ -99,25 +136,42 @@ Matrix3 Curvature(const DigitModel& digit, const Vector3& target, const Point& p
 // angle can move along the direction. False when the reduced matrix is not positive definite.
 bool ReducedDirection(const Matrix3& hessian, const Vector3& gradient, const Vector3& q,
                       const Limits& limits, Vector3& direction) {
-  Eigen::Array<bool, 3, 1> free;
+  bool free[3];
   for (int i = 0; i < 3; ++i) {
     free[i] = !((q[i] <= limits.lower[i] && gradient[i] > 0.0) ||
                 (q[i] >= limits.upper[i] && gradient[i] < 0.0));
   }
   direction.setZero();
-  while (free.any()) {
-    Matrix3 reduced = hessian;
-    Vector3 rhs = -gradient;
+  for (;;) {
+    // Cholesky factor L of the free rows and columns (index[] lists them), in place of a
+    // general solver: the system has at most three unknowns.
+    int index[3], n = 0;
     for (int i = 0; i < 3; ++i) {
-      if (free[i]) continue;
-      reduced.row(i).setZero();
-      reduced.col(i).setZero();
-      reduced(i, i) = 1.0;
-      rhs[i] = 0.0;
+      if (free[i]) index[n++] = i;
     }
-    const Eigen::LLT<Matrix3> factor(reduced);
-    if (factor.info() != Eigen::Success) return false;
-    direction = factor.solve(rhs);
+    if (n == 0) break;
+    double l[3][3], y[3];
+    for (int j = 0; j < n; ++j) {
+      double pivot = hessian(index[j], index[j]);
+      for (int k = 0; k < j; ++k) pivot -= l[j][k] * l[j][k];
+      if (!(pivot > 0.0)) return false;
+      l[j][j] = std::sqrt(pivot);
+      for (int i = j + 1; i < n; ++i) {
+        double v = hessian(index[i], index[j]);
+        for (int k = 0; k < j; ++k) v -= l[i][k] * l[j][k];
+        l[i][j] = v / l[j][j];
+      }
+    }
+    for (int i = 0; i < n; ++i) {  // L y = -gradient
+      double v = -gradient[index[i]];
+      for (int k = 0; k < i; ++k) v -= l[i][k] * y[k];
+      y[i] = v / l[i][i];
+    }
+    for (int i = n - 1; i >= 0; --i) {  // L^T d = y
+      double v = y[i];
+      for (int k = i + 1; k < n; ++k) v -= l[k][i] * direction[index[k]];
+      direction[index[i]] = v / l[i][i];
+    }
     bool changed = false;
     for (int i = 0; i < 3; ++i) {
       if (free[i] && ((q[i] <= limits.lower[i] && direction[i] < 0.0) ||
@@ -163,7 +217,7 @@ IkSummary DescendFrom(const DigitModel& digit, const Vector3& target, const Limi
                      switch_squared * current.cost;
     }
     if (second_order &&
-        !ReducedDirection(gauss_newton + Curvature(digit, target, current), gradient, current.q,
+        !ReducedDirection(gauss_newton + Curvature(digit, current), gradient, current.q,
                           limits, direction)) {
       ReducedDirection(damped, gradient, current.q, limits, direction);
     }

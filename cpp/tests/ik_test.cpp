@@ -116,7 +116,11 @@ double CeresClosestDistance(const DigitModel& digit, const glm::dvec3& target_in
   return best;
 }
 
-TEST(Ik, JacobianMatchesCentralDifferences) {
+// The closed-form Jacobian against central differences of the pad point, and against Ceres'
+// automatic differentiation of the same chain, which is exact to rounding: those two agree far
+// below the central differences' truncation.
+TEST(Ik, JacobianMatchesCentralDifferencesAndAutomaticDifferentiation) {
+  using Jet = ceres::Jet<double, 3>;
   const HandModel hand = HandModel::Adult();
   std::mt19937_64 rng(1);
   constexpr double kStep = 1e-6;  // rad: truncation ~ step^2, round-off ~ 1e-16 / step
@@ -139,6 +143,14 @@ TEST(Ik, JacobianMatchesCentralDifferences) {
         norm += glm::dot(column, column);
       }
       EXPECT_LT(std::sqrt(error / norm), 1e-6) << digit.name << " trial " << trial;
+      Jet jet_pad[3];
+      internal::DigitPadPoint(digit, Jet(q[0], 0), Jet(q[1], 1), Jet(q[2], 2), jet_pad);
+      for (int i = 0; i < 3; ++i) {
+        EXPECT_NEAR(pad[i], jet_pad[i].a, 1e-16) << digit.name << " trial " << trial;
+        for (int k = 0; k < 3; ++k) {
+          EXPECT_NEAR(jacobian[k][i], jet_pad[i].v[k], 1e-15) << digit.name << " trial " << trial;
+        }
+      }
     }
   }
 }

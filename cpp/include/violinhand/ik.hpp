@@ -3,7 +3,8 @@
 //
 // The target is moved into the digit's base frame once (wrist, then the digit's base), and the
 // iteration runs on the 3-vector residual r(q) = pad(q) - target, q = (flexion 1, abduction 1,
-// flexion 2) in radians, with the Jacobian J = dr/dq from Ceres' automatic differentiation.
+// flexion 2) in radians, with the Jacobian J = dr/dq in closed form: the flexion axes are
+// parallel, so each column is an arm of the planar chain turned a right angle.
 // Each step solves H_F d_F = -J_F^T r on the free angles F (angles not held at a limit),
 // H = J^T J + lambda I (damped Gauss-Newton) or, once the residual stops shrinking fast, the
 // full Hessian, projects q + alpha d onto the limits, and halves alpha until the squared
@@ -27,7 +28,7 @@ struct IkOptions {
   /// target each step squares the error, so the tight tolerance costs about one step.
   double tolerance_m = 1e-8;
   /// Newton steps at most per descent (each restart gets as many again); a step costs one
-  /// evaluation of r and J, one more per halving, and six more once it is a Newton step.
+  /// evaluation of r and J, and one more per halving.
   int max_iterations = 100;
   /// Levenberg damping lambda = damping * |r|^2 of the Gauss-Newton steps (Yamashita and
   /// Fukushima 2001): it vanishes at a reachable target, so convergence stays quadratic, and
@@ -36,8 +37,8 @@ struct IkOptions {
   /// Gauss-Newton converges quadratically only toward a reachable target. Once the linear
   /// model of a step predicts a residual above this fraction of |r| (the target is out of
   /// reach, or held off by a limit), the solve switches to Newton steps with the full Hessian
-  /// J^T J + sum_i r_i d2 r_i (its second term from central differences of the autodiff
-  /// gradient), which converge fast to the closest pose too. Falls back to the damped
+  /// J^T J + sum_i r_i d2 r_i (its second term in closed form, like J), which converge fast
+  /// to the closest pose too. Falls back to the damped
   /// Gauss-Newton step wherever that Hessian is not positive definite on the free angles.
   double second_order_ratio = 0.5;
   /// Longest step of any angle before the line search (radians): a Gauss-Newton step far from
@@ -80,8 +81,8 @@ struct IkSummary {
 
 /// Pad point of `digit` in its base frame (metres) and its Jacobian with respect to the free
 /// angles (flexion 1, abduction 1, flexion 2), jacobian[j][i] = d pad_i / d angle_j (glm is
-/// column-major: column j belongs to angle j), metres per radian. Automatic differentiation of
-/// the chain the solver iterates on.
+/// column-major: column j belongs to angle j), metres per radian. The closed form the solver
+/// iterates on.
 void DigitPadJacobian(const DigitModel& digit, const std::array<double, 3>& free_angles,
                       glm::dvec3& pad, glm::dmat3& jacobian);
 
