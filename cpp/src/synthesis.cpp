@@ -360,7 +360,8 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
       bool replanned = false;
       for (int f = 0; f < kFingerCount; ++f) {
         if (!targets.pad_constrained[f]) {
-          replanned |= timeline.FollowFingertip(f, t, p.fingertip_positions[n - 1][f]);
+          replanned |= timeline.FollowFingertip(f, t, p.fingertip_positions[n - 1][f],
+                                                (n - 1) * dt);
         }
       }
       if (replanned) targets = timeline.TargetsAt(t);

@@ -634,7 +634,8 @@ FrameTargets Timeline::TargetsAt(double time_s) const {
   return t;
 }
 
-bool Timeline::FollowFingertip(int finger, double time_s, const glm::dvec3& pad) {
+bool Timeline::FollowFingertip(int finger, double time_s, const glm::dvec3& pad,
+                               double pad_time_s) {
   if (finger < 0 || finger >= kFingerCount) {
     throw std::out_of_range("finger must be 0..3, got " + std::to_string(finger));
   }
@@ -642,20 +643,22 @@ bool Timeline::FollowFingertip(int finger, double time_s, const glm::dvec3& pad)
   const auto after =
       std::upper_bound(list.begin(), list.end(), time_s,
                        [](double t, const FingerSegment& s) { return t < s.start_s; });
-  FingerSegment* flight = nullptr;
-  if (after != list.begin() && time_s < (after - 1)->end_s) {
-    flight = &*(after - 1);  // under way: is it a flight not yet anchored?
-    if (flight->state != FingerState::kPreFly || flight->anchored) return false;
-  } else {
+  const bool under_way = after != list.begin() && time_s < (after - 1)->end_s;
+  const auto flight = under_way ? after - 1 : after;
+  if (flight == list.end() || flight->state != FingerState::kPreFly || flight->anchored) {
+    return false;
+  }
+  // Still on the segment before the flight when the pad was seen (a pull or post-fly that a
+  // low frame rate steps over): the finger has since followed the timeline's own path, and
+  // the flight starts where that segment ends, as planned.
+  if (flight != list.begin() && (flight - 1)->end_s > pad_time_s) return false;
+  if (!under_way) {
     // Idle: does the next flight need to start now from where the fingertip really is?
-    if (after == list.end() || after->state != FingerState::kPreFly || after->anchored)
-      return false;
-    FingerSegment from_pad = *after;
+    FingerSegment from_pad = *flight;
     from_pad.from = pad;
     RouteFlight(violin, flight_arc_height_m, from_pad);
     const double needed_s = PathLength(from_pad) / fingertip_top_speed_mps;
-    if (std::min(after->start_s, after->end_s - needed_s) > time_s) return false;
-    flight = &*after;
+    if (std::min(flight->start_s, flight->end_s - needed_s) > time_s) return false;
   }
   flight->start_s = std::min(time_s, flight->end_s);
   flight->from = pad;

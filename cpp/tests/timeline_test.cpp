@@ -368,14 +368,14 @@ TEST(Timeline, FlightsStartFromTheRealFingertip) {
   // Under way: the flight starts again from the pad reported, and keeps its arrival.
   const double t = flight->start_s + 0.25 * (flight->end_s - flight->start_s);
   const glm::dvec3 pad = flight->from + glm::dvec3(0.004, -0.003, 0.002);
-  EXPECT_TRUE(timeline.FollowFingertip(kMiddle, t, pad));
+  EXPECT_TRUE(timeline.FollowFingertip(kMiddle, t, pad, t));
   EXPECT_LT(glm::length(timeline.TargetsAt(t).target[kMiddle] - pad), 1e-12);
   EXPECT_LT(glm::length(timeline.TargetsAt(arrival_s - 1e-12).target[kMiddle] - arrival), 1e-9);
   EXPECT_DOUBLE_EQ(flight->end_s, arrival_s);
-  EXPECT_FALSE(timeline.FollowFingertip(kMiddle, t + 1e-3, pad));  // once per flight
-  EXPECT_FALSE(timeline.FollowFingertip(kMiddle, 1.2, pad));       // on the string
-  EXPECT_FALSE(timeline.FollowFingertip(kIndex, t, pad));          // no flight at all
-  EXPECT_THROW(timeline.FollowFingertip(4, t, pad), std::out_of_range);
+  EXPECT_FALSE(timeline.FollowFingertip(kMiddle, t + 1e-3, pad, t));  // once per flight
+  EXPECT_FALSE(timeline.FollowFingertip(kMiddle, 1.2, pad, 1.2));       // on the string
+  EXPECT_FALSE(timeline.FollowFingertip(kIndex, t, pad, t));          // no flight at all
+  EXPECT_THROW(timeline.FollowFingertip(4, t, pad, t), std::out_of_range);
 
   // Idle, far from its stop: the flight starts as soon as the distance needs it to.
   Timeline early = Build({Note(1.0, 0.5, kStringA, 4, 2)});
@@ -384,9 +384,31 @@ TEST(Timeline, FlightsStartFromTheRealFingertip) {
   const double needed_s = FlightLength(far, planned->to, planned->arc_height_m) /
                           HandModel::Adult().fingertip_top_speed_mps;
   EXPECT_GT(planned->start_s, planned->end_s - needed_s);
-  EXPECT_FALSE(early.FollowFingertip(kMiddle, planned->end_s - needed_s - 0.01, far));
-  EXPECT_TRUE(early.FollowFingertip(kMiddle, planned->end_s - needed_s + 1e-4, far));
+  EXPECT_FALSE(early.FollowFingertip(kMiddle, planned->end_s - needed_s - 0.01, far, 0.0));
+  EXPECT_TRUE(early.FollowFingertip(kMiddle, planned->end_s - needed_s + 1e-4, far, 0.0));
   EXPECT_EQ(early.TargetsAt(planned->end_s - needed_s + 2e-4).state[kMiddle], FingerState::kPreFly);
+}
+
+TEST(Timeline, AFlightIsKeptWhenThePadWasSeenBeforeThePullEnded) {
+  // The middle finger stops E5 on the A string, then G#5 on the E string; at a low frame rate
+  // the frame before the flight still saw the pad on its first stop.
+  Timeline timeline = Build({Note(1.0, 0.2, kStringA, 7, 2), Note(1.5, 0.2, kStringE, 4, 2)});
+  const FingerSegment* pull = FindSegment(timeline, kMiddle, FingerState::kPull);
+  const FingerSegment* flight = FindSegment(timeline, kMiddle, FingerState::kPreFly, 1);
+  ASSERT_TRUE(pull && flight);
+  const FingerSegment planned = *flight;
+  const glm::dvec3 on_the_stop = pull->from;
+  const double t = flight->start_s + 0.25 * (flight->end_s - flight->start_s);
+  EXPECT_FALSE(timeline.FollowFingertip(kMiddle, t, on_the_stop, pull->start_s));
+  // The target is on the flight planned from above the old stop, not on the string.
+  EXPECT_LT(glm::length(timeline.TargetsAt(t).target[kMiddle] - SegmentPoint(planned, t)), 1e-15);
+  EXPECT_GT(glm::length(timeline.TargetsAt(t).target[kMiddle] - on_the_stop),
+            TimelineOptions().hover_height_m);
+  // Seen after the segment before the flight ended: the flight starts from the pad.
+  const double seen_s = flight->start_s;
+  const glm::dvec3 pad = SegmentPoint(planned, seen_s) + glm::dvec3(0.002, 0.0, 0.001);
+  EXPECT_TRUE(timeline.FollowFingertip(kMiddle, t, pad, seen_s));
+  EXPECT_LT(glm::length(timeline.TargetsAt(t).target[kMiddle] - pad), 1e-12);
 }
 
 TEST(Timeline, AFlightFromUnderTheNeckGoesRoundTheFingerboard) {
@@ -398,7 +420,7 @@ TEST(Timeline, AFlightFromUnderTheNeckGoesRoundTheFingerboard) {
   const glm::dvec3 under_neck(0.030, -0.019, -0.040);
   ASSERT_LT(SignedDistanceToInstrument(violin, 0.5 * (under_neck + flight->to)), 0.0);
   const double t = flight->start_s;
-  EXPECT_TRUE(timeline.FollowFingertip(kIndex, t, under_neck));
+  EXPECT_TRUE(timeline.FollowFingertip(kIndex, t, under_neck, t));
   EXPECT_TRUE(flight->has_via);
   EXPECT_LT(flight->via.y, -0.5 * FingerboardWidth(violin, under_neck.x));
   for (int i = 0; i <= 200; ++i) {
@@ -413,7 +435,8 @@ TEST(Timeline, AFlightFromUnderTheNeckGoesRoundTheFingerboard) {
   Timeline above = Build({Note(1.0, 0.5, kStringE, 4, 1)});
   const FingerSegment* drop = FindSegment(above, kIndex, FingerState::kPreFly);
   const StopPoint stop = StopPointOf(violin, kStringE, 4);
-  EXPECT_TRUE(above.FollowFingertip(kIndex, drop->start_s, drop->to + 0.02 * stop.surface_normal));
+  EXPECT_TRUE(above.FollowFingertip(kIndex, drop->start_s, drop->to + 0.02 * stop.surface_normal,
+                                    drop->start_s));
   EXPECT_FALSE(drop->has_via);
   EXPECT_LT(drop->arc_height_m, 1e-12);
 }

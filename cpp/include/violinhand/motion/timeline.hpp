@@ -164,9 +164,12 @@ struct Timeline {
   /// frame. If `finger` is idle at `time_s` and its next flight needs to start by then to
   /// arrive in time from `pad` at the fingertip's top speed, or if a flight is under way
   /// and was not re-planned yet, that flight starts at `time_s` from `pad`, keeping its
-  /// arrival. Returns whether it re-planned a flight. std::out_of_range for a finger
-  /// outside 0..3.
-  bool FollowFingertip(int finger, double time_s, const glm::dvec3& pad);
+  /// arrival. `pad` is where the fingertip was at `pad_time_s` (<= time_s, the frame
+  /// before): a finger that was still on the segment before the flight then (pull or
+  /// post-fly, which a low frame rate steps over) has since followed the timeline's own
+  /// path, so its flight is kept as planned. Returns whether it re-planned a flight.
+  /// std::out_of_range for a finger outside 0..3.
+  bool FollowFingertip(int finger, double time_s, const glm::dvec3& pad, double pad_time_s);
 
   /// Number of frames at `fps` from time 0 to end_s inclusive; frame n is at n / fps.
   /// std::invalid_argument unless fps is finite and > 0 and the count fits an int.
