@@ -487,8 +487,10 @@ void FingeringGraph::BuildCandidates(const std::vector<FingeringNote>& notes,
     }
     offsets_.push_back(static_cast<int>(candidates_.size()));
   }
-  // The distinct frames of each note, and each candidate's index among them.
+  // The distinct frames of each note, each candidate's index among them, and where each
+  // string's candidates begin.
   frame_offsets_.assign(1, 0);
+  string_offsets_.clear();
   std::vector<int> slot_of(highest_semitone_ + 1);
   for (int k = 0; k < n; ++k) {
     std::fill(slot_of.begin(), slot_of.end(), -1);
@@ -505,6 +507,10 @@ void FingeringGraph::BuildCandidates(const std::vector<FingeringNote>& notes,
       hot_unary_.push_back(cand.unary);
     }
     frame_offsets_.push_back(static_cast<int>(note_frames_.size()));
+    for (int s = 0, c = offsets_[k]; s <= kStringCount; ++s) {
+      while (c < offsets_[k + 1] && candidates_[c].string < s) ++c;
+      string_offsets_.push_back(c - offsets_[k]);
+    }
   }
 }
 
@@ -582,50 +588,65 @@ double FingeringGraph::TransitionCost(int k, int a, int b) const {
 }
 
 void FingeringGraph::StepCosts(int k, int a, double* costs) const {
-  const Edge& edge = edges_[k];
-  const Candidate& from = candidate(k, a);
-  const Candidate* to = &candidates_[offsets_[k + 1]];
-  const int count = candidate_count(k + 1);
-  if (edge.chord || edge.broken_pair || edge.broken_run) {
-    for (int b = 0; b < count; ++b) costs[b] = Transition(edge, from, to[b]) + to[b].unary;
+  Step(*this, k, a).Costs(0, candidate_count(k + 1), costs);
+}
+
+FingeringGraph::Step::Step(const FingeringGraph& graph, int k, int a)
+    : graph_(graph), k_(k), from_(graph.candidate(k, a)) {
+  const Edge& edge = graph.edges_[k];
+  for (int s = 0; s < kStringCount; ++s) crossing_[s] = graph.CrossingCost(edge, from_.string, s);
+  melody_ = !(edge.chord || edge.broken_pair || edge.broken_run);
+  if (!melody_) return;
+  const FingeringOptions& o = graph.model_.options;
+  const int from_open = from_.finger == kOpenString;
+  shift_fixed_ = edge.discount[from_open] * o.shift_weight;
+  shift_per_m_ = edge.discount[from_open] * o.shift_weight_per_cm * 100.0;
+  shift_speed_ = edge.speed[from_open];
+  same_ = edge.same_pitch || from_open ? 0.0 : o.same_finger_weight;
+  same_fifth_ = edge.same_pitch || from_open ? 0.0 : o.same_finger_fifth_weight;
+}
+
+void FingeringGraph::Step::PrepareShifts() {
+  const FingeringGraph& g = graph_;
+  const int first_frame = g.frame_offsets_[k_ + 1];
+  const int frame_count = g.frame_offsets_[k_ + 2] - first_frame;
+  for (int j = 0; j < frame_count; ++j) {
+    const int frame = g.note_frames_[first_frame + j];
+    const double d = std::abs(g.frame_x_m_[frame] - from_.frame_x_m);
+    const bool shifts = frame != from_.frame;
+    stopped_shift_[j] = shifts ? shift_fixed_ + d * (shift_per_m_ + shift_speed_ * d) : 0.0;
+    open_shift_[j] = shifts ? kInfiniteEffort : 0.0;  // an open string keeps the frame
+  }
+  shifts_ready_ = true;
+}
+
+void FingeringGraph::Step::Costs(int first, int last, double* costs) {
+  const FingeringGraph& g = graph_;
+  const int next = g.offsets_[k_ + 1];
+  if (!melody_) {
+    const Candidate* to = &g.candidates_[next];
+    for (int b = first; b < last; ++b) {
+      costs[b - first] = g.Transition(g.edges_[k_], from_, to[b]) + to[b].unary;
+    }
     return;
   }
   // The common step between two melody notes: Transition() with its terms for chords and
   // broken double stops dropped; the shift is worked out once per frame of the next note and
   // the crossing once per string.
-  const FingeringOptions& o = model_.options;
-  const int from_open = from.finger == kOpenString;
-  const double shift_fixed = edge.discount[from_open] * o.shift_weight;
-  const double shift_per_m = edge.discount[from_open] * o.shift_weight_per_cm * 100.0;
-  const double shift_speed = edge.speed[from_open];
-  double stopped_shift[kMaxFrames], open_shift[kMaxFrames];
-  const int first_frame = frame_offsets_[k + 1];
-  const int frame_count = frame_offsets_[k + 2] - first_frame;
-  for (int j = 0; j < frame_count; ++j) {
-    const int frame = note_frames_[first_frame + j];
-    const double d = std::abs(frame_x_m_[frame] - from.frame_x_m);
-    const bool shifts = frame != from.frame;
-    stopped_shift[j] = shifts ? shift_fixed + d * (shift_per_m + shift_speed * d) : 0.0;
-    open_shift[j] = shifts ? kInfiniteEffort : 0.0;  // an open string keeps the frame
-  }
-  double crossing[kStringCount];
-  for (int s = 0; s < kStringCount; ++s) crossing[s] = CrossingCost(edge, from.string, s);
-  const double same = edge.same_pitch || from_open ? 0.0 : o.same_finger_weight;
-  const double same_fifth = edge.same_pitch || from_open ? 0.0 : o.same_finger_fifth_weight;
-  const int first = offsets_[k + 1];
-  const uint8_t* string = &hot_string_[first];
-  const uint8_t* finger = &hot_finger_[first];
-  const uint8_t* semitones = &hot_semitones_[first];
-  const uint8_t* slot = &hot_frame_slot_[first];
-  const double* unary = &hot_unary_[first];
-  for (int b = 0; b < count; ++b) {
-    double cost = unary[b] + crossing[string[b]] +
-                  (finger[b] == kOpenString ? open_shift[slot[b]] : stopped_shift[slot[b]]);
-    if (finger[b] == from.finger) {
-      const bool fifth = string[b] == from.string + 1 && semitones[b] == from.semitones;
-      cost += fifth ? same_fifth : same;
+  if (!shifts_ready_) PrepareShifts();
+  const uint8_t* string = &g.hot_string_[next];
+  const uint8_t* finger = &g.hot_finger_[next];
+  const uint8_t* semitones = &g.hot_semitones_[next];
+  const uint8_t* slot = &g.hot_frame_slot_[next];
+  const double* unary = &g.hot_unary_[next];
+  for (int b = first; b < last; ++b) {
+    double cost = unary[b] + crossing_[string[b]] +
+                  (finger[b] == kOpenString ? open_shift_[slot[b]] : stopped_shift_[slot[b]]);
+    if (finger[b] == from_.finger) {
+      const bool fifth = string[b] == from_.string + 1 && semitones[b] == from_.semitones;
+      cost += fifth ? same_fifth_ : same_;
     }
-    costs[b] = cost;
+    costs[b - first] = cost;
   }
 }
 

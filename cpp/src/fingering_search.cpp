@@ -97,26 +97,30 @@ class NodeQueue {
   struct Entry {
     double key;
     int node;
+    int note;  // the node's note, in what would be padding, so a pop need not look it up
   };
   explicit NodeQueue(int nodes) : where_(nodes, -1) {}
 
-  /// Inserts `node` with `key`, or lowers its key if it is already queued.
-  void Push(double key, int node) {
+  /// Inserts `node` (of note `note`) with `key`, or lowers its key if it is already queued.
+  /// False for a node already taken off: it had its least key (only rounding can undercut it).
+  bool Push(double key, int node, int note) {
     int i = where_[node];
+    if (i == kTaken) return false;
     if (i < 0) {
       i = static_cast<int>(heap_.size());
-      heap_.push_back({key, node});
+      heap_.push_back({key, node, note});
     } else {
       heap_[i].key = key;
     }
     SiftUp(i);
+    return true;
   }
   bool Empty() const { return heap_.empty(); }
   size_t size() const { return heap_.size(); }
 
   Entry Pop() {
     const Entry top = heap_[0];
-    where_[top.node] = -2;  // taken off for good
+    where_[top.node] = kTaken;
     const Entry last = heap_.back();
     heap_.pop_back();
     if (!heap_.empty()) {
@@ -158,6 +162,7 @@ class NodeQueue {
     Place(i, e);
   }
 
+  static constexpr int kTaken = -2;  // where_ of a node taken off for good
   std::vector<Entry> heap_;
   std::vector<int> where_;
 };
@@ -248,25 +253,24 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
     const std::vector<int> offsets = Offsets(graph);
     std::vector<double> g(offsets.back(), kInfiniteEffort);
     std::vector<int> parent(offsets.back(), -1);
-    std::vector<uint8_t> closed(offsets.back(), 0);
-    std::vector<int> note_of(offsets.back());
     std::vector<double> unary(offsets.back());
     for (int k = 0; k < n; ++k) {
       for (int c = offsets[k]; c < offsets[k + 1]; ++c) {
-        note_of[c] = k;
         unary[c] = graph.candidate(k, c - offsets[k]).unary;
       }
     }
-    // Per note k: the largest g(k, b) - unary(k, b) over its candidates b (infinite while one
-    // is unreached). A step never costs less than its target's unary effort, so a prefix at
-    // note k - 1 at least this expensive makes no candidate of k cheaper: its expansion is
-    // skipped. Prefixes come off the queue cheapest first, so late ones often are.
-    std::vector<double> no_gain_above(n, kInfiniteEffort);
+    // Per note k and string: the largest g(k, b) - unary(k, b) over its candidates b on that
+    // string (infinite while one is unreached). A step never costs less than its target's
+    // unary effort plus the string crossing, so a prefix at note k - 1 whose cost plus the
+    // crossing reaches this bound makes no candidate of k on that string cheaper: that part
+    // of its expansion is skipped. Prefixes come off the queue cheapest first, so late ones
+    // often are.
+    std::vector<double> no_gain_above(static_cast<size_t>(n) * kStringCount, kInfiniteEffort);
     NodeQueue queue(offsets.back());
     s.initial_cost = kInfiniteEffort;
     for (int c = 0; c < graph.candidate_count(0); ++c) {
       g[c] = graph.candidate(0, c).unary;
-      queue.Push(g[c], c);
+      queue.Push(g[c], c, 0);
       ++s.nodes_generated;
       s.initial_cost = std::min(s.initial_cost, g[c]);
     }
@@ -274,43 +278,47 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
     std::vector<double> step;
     while (!queue.Empty()) {
       s.peak_queue = std::max<int64_t>(s.peak_queue, static_cast<int64_t>(queue.size()));
-      // Each state is on the queue once; only rounding could bring back a closed one.
+      // Each state is on the queue once, and comes off with its least cost as its key.
       const NodeQueue::Entry top = queue.Pop();
-      if (closed[top.node]) continue;
-      closed[top.node] = 1;
       ++s.nodes_expanded;
-      const int k = note_of[top.node];
+      const int k = top.note;
       if (k == n - 1) {
         goal = top.node;
         break;
       }
-      const double g_top = g[top.node];
-      const int count = graph.candidate_count(k + 1);
-      if (g_top - no_gain_above[k + 1] > kRoundingMargin * g_top) {
-        s.duplicates_pruned += count;
-        continue;
-      }
+      const double g_top = top.key;
       const int a = top.node - offsets[k];
-      step.resize(count);
-      graph.StepCosts(k, a, step.data());
+      FingeringGraph::Step from(graph, k, a);
       const int first = offsets[k + 1];
-      double* g_next = g.data() + first;
-      int generated = 0;
-      for (int b = 0; b < count; ++b) {
-        // A prefix ending in the same state as a cheaper one is a duplicate: the rest of the
-        // cost depends on the state alone. (A closed state already has its least cost, and
-        // an impossible step costs infinity: neither is cheaper.)
-        const double cost = g_top + step[b];
-        if (!(cost < g_next[b])) continue;
-        g_next[b] = cost;
-        parent[first + b] = a;
-        queue.Push(cost, first + b);
-        ++generated;
+      for (int string = 0; string < kStringCount; ++string) {
+        const int begin = graph.string_begin(k + 1, string);
+        const int end = graph.string_begin(k + 1, string + 1);
+        if (begin == end) continue;
+        double& bound = no_gain_above[static_cast<size_t>(k + 1) * kStringCount + string];
+        const double least = g_top + from.LowerBound(string);
+        if (least - bound > kRoundingMargin * least) {
+          s.duplicates_pruned += end - begin;
+          continue;
+        }
+        step.resize(end - begin);
+        from.Costs(begin, end, step.data());
+        double* g_next = g.data() + first + begin;
+        int generated = 0;
+        for (int b = 0; b < end - begin; ++b) {
+          // A prefix ending in the same state as a cheaper one is a duplicate: the rest of the
+          // cost depends on the state alone. (An impossible step costs infinity: never
+          // cheaper.)
+          const double cost = g_top + step[b];
+          if (!(cost < g_next[b]) || !queue.Push(cost, first + begin + b, k + 1)) continue;
+          g_next[b] = cost;
+          parent[first + begin + b] = a;
+          ++generated;
+        }
+        s.nodes_generated += generated;
+        s.duplicates_pruned += end - begin - generated;
+        if (generated == 0) continue;  // nothing cheaper: the bound stands
+        bound = LargestDifference(g_next, &unary[first + begin], end - begin);
       }
-      s.nodes_generated += generated;
-      s.duplicates_pruned += count - generated;
-      if (generated == 0) continue;  // nothing cheaper: the bound stands
-      no_gain_above[k + 1] = LargestDifference(g_next, &unary[first], count);
     }
     if (goal < 0) {
       s.status = FingeringStatus::kInfeasible;
@@ -318,11 +326,11 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
     }
     const std::vector<int> path = PathFromForward(graph, offsets, parent, goal - offsets[n - 1]);
     Fingering result = FingeringOfPath(graph, path);
-    // Per node: cost, unary, parent, note, closed flag, queue slot; per note its bound; the
-    // queue.
+    // Per node: cost, unary, parent, queue slot; per note its offset and its strings' bounds;
+    // the queue.
     s.peak_memory_bytes =
-        static_cast<int64_t>(offsets.size() * (sizeof(int) + sizeof(double)) +
-                             g.size() * (2 * sizeof(double) + sizeof(int) * 3 + 1) +
+        static_cast<int64_t>(offsets.size() * (sizeof(int) + kStringCount * sizeof(double)) +
+                             g.size() * (2 * sizeof(double) + sizeof(int) * 2) +
                              s.peak_queue * sizeof(NodeQueue::Entry));
     s.status = FingeringStatus::kOptimal;
     s.total_cost = result.total_cost;

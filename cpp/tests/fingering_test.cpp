@@ -226,6 +226,44 @@ TEST(Fingering, StepCostsAgreeWithTransitionCosts) {
   }
 }
 
+// The search's pruning rests on three facts about a step, checked here against
+// TransitionCost: a note's candidates come string by string as string_begin says, a part of a
+// step costs what the whole step does there, and no step onto a string costs less than its
+// target's unary effort plus the step's lower bound for that string.
+TEST(Fingering, StepPartsAndLowerBoundsAgreeWithTransitionCosts) {
+  std::mt19937 rng(3);
+  const FingeringGraph graph(AdultModel(), RandomNotes(rng, 200));
+  std::vector<double> part;
+  int64_t bounded = 0;
+  for (int k = 0; k + 1 < graph.note_count(); ++k) {
+    ASSERT_EQ(graph.string_begin(k + 1, 0), 0);
+    ASSERT_EQ(graph.string_begin(k + 1, kStringCount), graph.candidate_count(k + 1));
+    for (int a = 0; a < graph.candidate_count(k); ++a) {
+      FingeringGraph::Step step(graph, k, a);
+      for (int string = 0; string < kStringCount; ++string) {
+        const int begin = graph.string_begin(k + 1, string);
+        const int end = graph.string_begin(k + 1, string + 1);
+        ASSERT_LE(begin, end);
+        part.resize(end - begin);
+        step.Costs(begin, end, part.data());
+        for (int b = begin; b < end; ++b) {
+          const Candidate& to = graph.candidate(k + 1, b);
+          ASSERT_EQ(to.string, string) << "note " << k + 1 << " candidate " << b;
+          const double transition = graph.TransitionCost(k, a, b);
+          if (std::isinf(transition)) {
+            EXPECT_TRUE(std::isinf(part[b - begin]));
+            continue;
+          }
+          EXPECT_NEAR(part[b - begin], transition + to.unary, 1e-12);
+          EXPECT_LE(step.LowerBound(string), transition + 1e-12);
+          bounded += step.LowerBound(string) > 0.0;
+        }
+      }
+    }
+  }
+  EXPECT_GT(bounded, 0);  // the bound is not trivially zero on these notes
+}
+
 TEST(Fingering, BestFirstSearchFindsTheDynamicProgrammesOptimum) {
   const FingeringModel model = AdultModel();
   std::mt19937 rng(3);

@@ -262,6 +262,43 @@ class FingeringGraph {
   /// costs[b] = TransitionCost(k, a, b) + candidate(k + 1, b).unary for every candidate b of
   /// note k + 1 (`costs` holds candidate_count(k + 1) values): one step of every solver.
   void StepCosts(int k, int a, double* costs) const;
+  /// The candidates of note k on `string` (0 .. kStringCount - 1) are string_begin(k, string)
+  /// .. string_begin(k, string + 1) - 1: a note's candidates come string by string.
+  int string_begin(int k, int string) const {
+    return string_offsets_[k * (kStringCount + 1) + string];
+  }
+
+  /// More distinct frames than any note's candidates have (more semitones than a
+  /// fingerboard has).
+  static constexpr int kMaxFrames = 64;
+
+  /// One step from candidate a of note k, worked out once for any part of note k + 1.
+  class Step {
+   public:
+    Step(const FingeringGraph& graph, int k, int a);
+    /// The least a step onto `string` costs beyond its target's unary effort: the string
+    /// crossing (every other term of a transition is >= 0).
+    double LowerBound(int string) const { return crossing_[string]; }
+    /// costs[b - first] = TransitionCost(k, a, b) + candidate(k + 1, b).unary for the
+    /// candidates b = first .. last - 1 of note k + 1.
+    void Costs(int first, int last, double* costs);
+
+   private:
+    void PrepareShifts();
+
+    const FingeringGraph& graph_;
+    int k_;
+    const Candidate& from_;
+    double crossing_[kStringCount];
+    // A melody step (no chord, no broken double stop): its shift effort's coefficients, the
+    // same-finger efforts and, once a part of the step is asked for, the shift per frame
+    // slot of note k + 1 for a stopped and an open target (a search skips most steps whole).
+    bool melody_;
+    double shift_fixed_ = 0.0, shift_per_m_ = 0.0, shift_speed_ = 0.0;
+    double same_ = 0.0, same_fifth_ = 0.0;
+    bool shifts_ready_ = false;
+    double stopped_shift_[kMaxFrames], open_shift_[kMaxFrames];
+  };
 
   const FingeringModel& model() const { return model_; }
 
@@ -293,10 +330,10 @@ class FingeringGraph {
   std::vector<Candidate> candidates_;
   // The fields StepCosts reads, one array each for its inner loop, and each note's distinct
   // frames (note_frames_[frame_offsets_[k] ..]) with each candidate's index among them.
-  static constexpr int kMaxFrames = 64;  // more semitones than a fingerboard has
   std::vector<uint8_t> hot_string_, hot_finger_, hot_semitones_, hot_frame_slot_;
   std::vector<double> hot_unary_;
   std::vector<int> note_frames_, frame_offsets_;
+  std::vector<int> string_offsets_;  // per note: kStringCount + 1 flat candidate indices
   std::vector<Edge> edges_;            // edges_[k]: serial k -> k + 1
   std::vector<double> frame_x_m_;      // x of the stop `s` semitones up, s = 0 .. highest
   std::vector<double> posture_scale_;  // per frame: its semitone's length over first position's
