@@ -258,17 +258,20 @@ namespace {
 // a skipped term is one whose shortfall would have come out exactly 0.
 constexpr double kBoundMargin_m = 1e-9;
 
-// Squared distance between the boxes of segments a0-a1 and b0-b1: at most the squared
-// distance between the segments.
-double SegmentBoxGapSquared(const glm::dvec3& a0, const glm::dvec3& a1, const glm::dvec3& b0,
-                            const glm::dvec3& b1) {
-  double sum = 0.0;
-  for (int c = 0; c < 3; ++c) {
-    const double gap = std::max({0.0, std::min(b0[c], b1[c]) - std::max(a0[c], a1[c]),
-                                 std::min(a0[c], a1[c]) - std::max(b0[c], b1[c])});
-    sum += gap * gap;
-  }
-  return sum;
+// The axis-aligned box of a segment (violin frame, metres).
+struct SegmentBox {
+  glm::dvec3 low, high;
+};
+
+SegmentBox BoxOf(const glm::dvec3& p0, const glm::dvec3& p1) {
+  return {glm::min(p0, p1), glm::max(p0, p1)};
+}
+
+// Squared distance between two segments' boxes: at most the squared distance between the
+// segments.
+double BoxGapSquared(const SegmentBox& a, const SegmentBox& b) {
+  const glm::dvec3 gap = glm::max(glm::dvec3(0.0), glm::max(b.low - a.high, a.low - b.high));
+  return glm::dot(gap, gap);
 }
 
 }  // namespace
@@ -329,14 +332,17 @@ double FrameSolver::FingerFingerViolation(int a, int b, double contact) const {
   std::array<glm::dvec3, 4> pa, pb;
   points(a, pa);
   points(b, pb);
+  std::array<SegmentBox, 3> boxes_a, boxes_b;
+  for (int i = 0; i < 3; ++i) {
+    boxes_a[i] = BoxOf(pa[i], pa[i + 1]);
+    boxes_b[i] = BoxOf(pb[i], pb[i + 1]);
+  }
   // A pair whose boxes lie farther apart than the contact distance adds exactly 0.
   const double apart = (contact + kBoundMargin_m) * (contact + kBoundMargin_m);
   double sum = 0.0;
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) {
-      if (contact > 0.0 && SegmentBoxGapSquared(pa[i], pa[i + 1], pb[j], pb[j + 1]) >= apart) {
-        continue;
-      }
+      if (contact > 0.0 && BoxGapSquared(boxes_a[i], boxes_b[j]) >= apart) continue;
       const double d = internal::SegmentDistance(pa[i], pa[i + 1], pb[j], pb[j + 1]);
       const double v = Positive(contact - d) / options_.finger_radius_m;
       sum += v * v;
