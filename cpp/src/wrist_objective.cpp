@@ -6,6 +6,8 @@
 #include <string>
 #include <utility>
 
+#include "digit_chain.hpp"
+#include "sincos.hpp"
 #include "violinhand/motion/wrist.hpp"
 #include "wrist_geometry.hpp"
 
@@ -453,13 +455,58 @@ void FrameSolver::PoseFingers(const WristState& wrist) {
   }
 }
 
+void FrameSolver::PoseForG() {
+  // The fingers whose angles changed, their cosines and sines in one vectorised call.
+  constexpr int kAngles = internal::kChainAngleCount;
+  double angles[kFingerCount * kAngles], cosines[kFingerCount * kAngles],
+      sines[kFingerCount * kAngles];
+  int changed[kFingerCount], n = 0;
+  for (int f = 0; f < kFingerCount; ++f) {
+    FingerInHand& in_hand = in_hand_[f];
+    const auto& q = pose_.angles[f];
+    if (in_hand.posed && in_hand.angles == q) continue;
+    in_hand.posed = true;
+    in_hand.angles = q;
+    internal::ChainAngles(hand_.digits[f], q[0], q[1], q[2], q[3], angles + n * kAngles);
+    changed[n++] = f;
+  }
+  internal::SinCosMany(n * kAngles, angles, cosines, sines);
+  for (int i = 0; i < n; ++i) {
+    const DigitModel& digit = hand_.digits[changed[i]];
+    FingerInHand& in_hand = in_hand_[changed[i]];
+    internal::PlanarDigit<double> c;
+    internal::EvaluatePlanarDigit(digit, cosines + i * kAngles, sines + i * kAngles, c);
+    // The digit's plane in the hand frame: the abducted base +X and the base's +Z.
+    const glm::dmat3 base = glm::mat3_cast(digit.base_orientation);
+    const glm::dvec3 along = c.cos_abduction * base[0] + c.sin_abduction * base[1];
+    const glm::dvec3& dorsal = base[2];
+    in_hand.points[0] = digit.base_position;
+    for (int k = 1; k < 3; ++k) {
+      in_hand.points[k] = digit.base_position + c.u[k - 1] * along + c.w[k - 1] * dorsal;
+    }
+    in_hand.points[3] = digit.base_position + c.pad_u * along + c.pad_w * dorsal;
+    in_hand.pad_normal = c.normal_u * along + c.normal_w * dorsal;
+  }
+  const glm::dmat3 rotation = glm::mat3_cast(pose_.wrist.orientation);
+  data_.joint_world[0] = {rotation, pose_.wrist.position};
+  for (int f = 0; f < kFingerCount; ++f) {
+    const FingerInHand& in_hand = in_hand_[f];
+    for (int k = 0; k < kJointsPerDigit; ++k) {
+      data_.joint_world[JointIndex(f, k)].translation =
+          pose_.wrist.position + rotation * in_hand.points[k];
+    }
+    data_.pad_point[f] = data_.joint_world[JointIndex(f, 3)].translation;
+    data_.pad_normal[f] = rotation * in_hand.pad_normal;
+  }
+}
+
 double FrameSolver::EvaluateG(const WristParameters& p, std::array<double, kGTermCount>* terms) {
   ++evaluations_;
   std::array<double, kGTermCount> local;
   std::array<double, kGTermCount>& out = terms ? *terms : local;
   const WristState wrist = WristFrom(reference_orientation_, p);
   PoseFingers(wrist);
-  ForwardKinematics(hand_, pose_, data_, kFingerCount);  // G reads no thumb
+  PoseForG();
   Terms(wrist, out);
   double g = 0.0;
   for (double t : out) g += t;

@@ -345,6 +345,11 @@ class FrameSolver {
   // Poses every active finger by IK at `wrist` (from the frame's starts) and every passive
   // one at passive_ into pose_.
   void PoseFingers(const WristState& wrist);
+  // What G reads of the forward kinematics of pose_ into data_: the wrist's frame, every
+  // finger's joint origins (MCP, PIP, DIP, pad point) and pad normal, not the fingers' joint
+  // rotations nor the thumb. A finger's points in the hand frame are kept while its angles
+  // stay, as a passive finger's do through a wrist solve.
+  void PoseForG();
   void Terms(const WristState& wrist, std::array<double, kGTermCount>& terms) const;
   // Rest angles of passive finger f for a wrist: the IK pose that hovers its pad above the
   // string it belongs to at its stop.
@@ -399,6 +404,15 @@ class FrameSolver {
   // Workspaces.
   HandPose pose_;
   HandData data_;
+  // Per finger, for PoseForG: the angles last posed, and its joint origins (MCP, PIP, DIP,
+  // pad point) and pad normal in the hand frame for them.
+  struct FingerInHand {
+    bool posed = false;
+    std::array<double, kAnglesPerDigit> angles{};
+    std::array<glm::dvec3, kJointsPerDigit> points{};
+    glm::dvec3 pad_normal{0.0};
+  };
+  std::array<FingerInHand, kFingerCount> in_hand_{};
   PowellOptions wrist_powell_;
   PowellWorkspace wrist_workspace_;
   std::array<PowellOptions, kFingerCount> passive_powell_;  // boxes: each finger's limits
