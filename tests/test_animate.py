@@ -24,6 +24,9 @@ CONTACT_TOLERANCE_M = 0.0005
 # 8-10 mm, distal 7-8 mm; radiographic hand anthropometry). Neighbouring fingers may press
 # their soft tissue together, never their bones.
 PHALANX_BONE_RADIUS_M = 0.0035
+# Film's and games' rates, and the low ones a preview or a sweep uses, at which a pull and a
+# post-fly (30 and 60 ms) or a whole short note fall between two frames.
+FRAME_RATES = (60.0, 30.0, 20.0, 12.0, 10.0)
 
 
 @pytest.fixture(scope="module", params=["paper piece 1", "paper piece 2", "mozart k155"])
@@ -35,10 +38,17 @@ def piece(request: pytest.FixtureRequest) -> violinhand.Score:
     return violinhand.load_score(EXAMPLES / f"{name[request.param]}.musicxml")
 
 
+@pytest.fixture(scope="module", params=FRAME_RATES)
+def fps(request: pytest.FixtureRequest) -> float:
+    return request.param
+
+
 @pytest.fixture(scope="module", params=MODES)
-def performance(piece: violinhand.Score, request: pytest.FixtureRequest) -> violinhand.Performance:
-    """Each piece in each mode: every physical check below runs on both."""
-    return violinhand.animate(piece, fps=60, mode=request.param, progress=False)
+def performance(
+    piece: violinhand.Score, fps: float, request: pytest.FixtureRequest
+) -> violinhand.Performance:
+    """Each piece in each mode at each frame rate: every physical check below runs on all."""
+    return violinhand.animate(piece, fps=fps, mode=request.param, progress=False)
 
 
 def held_stops(performance: violinhand.Performance) -> np.ndarray:
@@ -62,9 +72,9 @@ def held_stops(performance: violinhand.Performance) -> np.ndarray:
 
 
 def check_pads_on_their_stops(p: violinhand.Performance) -> None:
-    """Every sounding pad is on its stop, and each stopped note's pad is there at its onset,
-    but for the notes the hand reached late, where it could not be in time
-    (check_late_only_where_impossible)."""
+    """Every sounding pad is on its stop, and each stopped note's pad is there at its onset
+    (the first frame at or after it, if that frame falls within the note), but for the notes
+    the hand reached late, where it could not be in time (check_late_only_where_impossible)."""
     check_late_only_where_impossible(p)
     held = held_stops(p)
     on_time = ~p.notes.late[np.maximum(p.finger_notes, 0)]
@@ -76,6 +86,11 @@ def check_pads_on_their_stops(p: violinhand.Performance) -> None:
     assert errors.max(initial=0.0) <= CONTACT_TOLERANCE_M
     stopped = np.flatnonzero((p.notes.finger > 0) & ~p.notes.late)
     arrival = np.ceil(p.notes.onset_s[stopped] * p.fps - 1e-9).astype(int)
+    # A note that ends by the first frame after its onset falls between two frames (an
+    # ornament's 75 ms at 10 fps): no frame can show its finger down, as the next note may
+    # need that string free.
+    spans_a_frame = p.time[arrival] < p.notes.onset_s[stopped] + p.notes.duration_s[stopped]
+    stopped, arrival = stopped[spans_a_frame], arrival[spans_a_frame]
     pads = p.fingertip_positions[arrival, p.notes.finger[stopped] - 1]
     assert np.linalg.norm(pads - held[stopped], axis=1).max(initial=0.0) <= CONTACT_TOLERANCE_M
 
@@ -188,7 +203,8 @@ def check_wrist_turn_rate(p: violinhand.Performance) -> None:
 
 
 def check_bow(piece: violinhand.Score, p: violinhand.Performance) -> None:
-    """The bow reverses exactly at bow changes and stays on its hair."""
+    """The bow reverses exactly at bow changes (between two frames exactly when an odd number
+    of them lies between) and stays on its hair."""
     assert p.bow_position.min() >= 0.0 and p.bow_position.max() <= 1.0
     onsets = np.unique(piece.onset_s)
     slur_of = {o: piece.slur[piece.onset_s == o].max() for o in onsets}
@@ -199,11 +215,13 @@ def check_bow(piece: violinhand.Score, p: violinhand.Performance) -> None:
     ]
     v = p.bow_velocity
     reversal = v[1:] * v[:-1] < 0.0
-    at_change = np.zeros(len(p) - 1, dtype=bool)
-    for t in changes:
-        at_change[np.searchsorted(p.time, t) - 1] = True
-    assert not np.any(reversal & ~at_change)
-    assert np.all(reversal | ~at_change | (v[:-1] == 0.0))
+    # Bow changes between each two frames: at low frame rates two short notes may fall
+    # between two frames, and the bow then runs the same way at both.
+    changes_between = np.zeros(len(p) - 1, dtype=int)
+    np.add.at(changes_between, np.searchsorted(p.time, changes) - 1, 1)
+    odd = changes_between % 2 == 1
+    assert not np.any(reversal & ~odd)
+    assert np.all(reversal | ~odd | (v[:-1] == 0.0))
 
 
 def test_every_sounding_pad_is_on_its_stop_and_arrives_at_the_onset(

@@ -20,6 +20,7 @@ from hypothesis import strategies as st
 
 import violinhand
 from test_animate import (
+    FRAME_RATES,
     check_bones_apart,
     check_bow,
     check_joints_and_passive_fingertips,
@@ -206,13 +207,11 @@ ANIMATE_EXAMPLES = int(os.environ.get("VIOLINHAND_ANIMATE_EXAMPLES", "8"))
 
 
 @settings(max_examples=ANIMATE_EXAMPLES, phases=[Phase.explicit, Phase.reuse, Phase.generate])
-@given(score=playable_melodies())
-def test_animate_plays_random_playable_scores_physically(score: Score) -> None:
-    # At 30 fps: at 20 fps and below a passive fingertip may dip about a millimetre into a
-    # string between two frames (A3 E4 at quarter = 127 is one such score).
+@given(score=playable_melodies(), fps=st.sampled_from(FRAME_RATES))
+def test_animate_plays_random_playable_scores_physically(score: Score, fps: float) -> None:
     # The optimisation mode: NN mode's wrists still let two fingers' bones touch on some of
     # these (the double stop D5 B-flat5, then E4 B-flat4, at quarter = 108 is one).
-    performance = violinhand.animate(score, fps=60, mode="optimize", progress=False)
+    performance = violinhand.animate(score, fps=fps, mode="optimize", progress=False)
     np.testing.assert_array_equal(performance.notes.pitch, score.pitch)
     for name in ("wrist_position", "finger_angles", "fingertip_positions", "bow_pose"):
         assert np.all(np.isfinite(getattr(performance, name))), name

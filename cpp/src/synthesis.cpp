@@ -218,8 +218,8 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
   options.Validate();
   if (notes.empty()) throw std::invalid_argument("notes must not be empty");
   const std::vector<FingeredNote> first_fingering = notes;
-  Timeline timeline = BuildTimeline(violin, hand, notes, options.timeline);
   const double fps = options.fps, dt = 1.0 / fps;
+  Timeline timeline = BuildTimeline(violin, hand, notes, options.timeline, fps);
   int frames = timeline.FrameCount(fps);
 
   Performance p;
@@ -385,7 +385,7 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
       std::vector<FingeredNote> candidate = notes;
       if (refingering(targets.note[unreachable], candidate)) {
         ++p.refingerings;
-        Timeline replanned = BuildTimeline(violin, hand, candidate, options.timeline);
+        Timeline replanned = BuildTimeline(violin, hand, candidate, options.timeline, fps);
         const int redo = FirstDifference(timeline, replanned, fps, n);
         notes = std::move(candidate);
         timeline = std::move(replanned);

@@ -49,13 +49,17 @@ struct Contact {
   glm::dvec3 normal{0.0, 0.0, 1.0};
   double push_time_s = 0.0;
   double pull_time_s = 0.0;
+  // The sound is never cut to end before this: just past the first frame at or after the
+  // last onset, if that frame falls within the last note (else the last onset).
+  double shown_until_s = 0.0;
 
   glm::dvec3 Hover(double height) const { return pad + height * normal; }
   bool OnString(int s) const { return s == string || s == second_string; }
   // Latest the sound may be cut back to: the last note keeps its minimum share.
   double EarliestEnd(double fraction, double next_event_s) const {
-    return last_onset_s +
-           fraction * std::min(last_end_s - last_onset_s, next_event_s - last_onset_s);
+    return std::max(shown_until_s,
+                    last_onset_s + fraction * std::min(last_end_s - last_onset_s,
+                                                       next_event_s - last_onset_s));
   }
 };
 
@@ -485,12 +489,25 @@ glm::dvec3 SegmentPoint(const FingerSegment& segment, double time_s) {
 }
 
 Timeline BuildTimeline(const ViolinModel& violin, const HandModel& hand,
-                       const std::vector<FingeredNote>& notes, const TimelineOptions& options) {
+                       const std::vector<FingeredNote>& notes, const TimelineOptions& options,
+                       double fps) {
   violin.Validate();
   hand.Validate();
   options.Validate();
+  if (!(fps == 0.0 || (fps > 0.0 && std::isfinite(fps)))) {
+    throw std::invalid_argument("fps must be 0 (no frames) or a positive finite number, got " +
+                                std::to_string(fps));
+  }
   const std::vector<PlacedNote> placed = PlaceNotes(violin, notes);
   std::vector<Contact> contacts = BuildContacts(notes, placed, options);
+  for (Contact& c : contacts) {
+    c.shown_until_s = c.last_onset_s;
+    if (fps == 0.0) continue;
+    // The frame the physical checks read the arrival at, timed as the synthesis driver
+    // times its frames; the sound outlasts it by a rounding margin.
+    const double frame_s = std::ceil(c.last_onset_s * fps - 1e-9) * (1.0 / fps);
+    if (frame_s < c.last_end_s) c.shown_until_s = frame_s + kSimultaneous_s;
+  }
   std::vector<int> run_of_note;
   const std::vector<PositionRun> runs = BuildRuns(violin, notes, placed, run_of_note);
   for (Contact& c : contacts) c.run = run_of_note[c.first_note];

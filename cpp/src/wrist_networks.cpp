@@ -615,7 +615,7 @@ std::vector<NetworkWristComparison> CompareNetworkWrists(
     const WristProgress& progress) {
   Require(fps > 0.0 && std::isfinite(fps), "fps must be > 0, got " + std::to_string(fps));
   training.Validate();
-  const Timeline timeline = BuildTimeline(violin, hand, notes, timeline_options);
+  const Timeline timeline = BuildTimeline(violin, hand, notes, timeline_options, fps);
   const double dt = 1.0 / fps;
   std::vector<int> frames;
   std::vector<FrameTargets> targets;

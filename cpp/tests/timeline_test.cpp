@@ -359,6 +359,28 @@ TEST(Timeline, ALeapTakesItsTimeFromTheNoteBefore) {
   EXPECT_DOUBLE_EQ(shift.end_s, d - options.push_time_s);
 }
 
+TEST(Timeline, ANoteCutShortBeforeAShiftStillShowsAtItsFirstFrame) {
+  // A sixteenth at quarter = 100 (0.15 s) on the ring finger in first position, then a leap
+  // to the third finger's stop in third position: the shift cuts the note's sound short.
+  const std::vector<FingeredNote> notes = {Note(0.45, 0.15, kStringA, 5, 3, 1),
+                                           Note(0.6, 0.3, kStringE, 8, 3, 3)};
+  const double fps = 12.0;
+  const FingerSegment* cut = FindSegment(Build(notes), kRing, FingerState::kSound, 0);
+  ASSERT_NE(cut, nullptr);
+  // The first frame at or after the onset, at 0.5 s, falls within the note.
+  const double frame_s = std::ceil(0.45 * fps) / fps;
+  ASSERT_LT(frame_s, 0.6);
+  EXPECT_LT(cut->end_s, frame_s);  // without frames the finger is gone by then
+  const Timeline timeline = BuildTimeline(ViolinModel(), HandModel::Adult(), notes, {}, fps);
+  const FrameTargets at_frame = timeline.TargetsAt(frame_s);
+  EXPECT_EQ(at_frame.state[kRing], FingerState::kSound);
+  EXPECT_EQ(at_frame.note[kRing], 0);
+  // It still leaves before the next note: no frame shows it later.
+  EXPECT_NE(timeline.TargetsAt(frame_s + 1.0 / fps).state[kRing], FingerState::kSound);
+  EXPECT_THROW(BuildTimeline(ViolinModel(), HandModel::Adult(), notes, {}, -1.0),
+               std::invalid_argument);
+}
+
 TEST(Timeline, FlightsStartFromTheRealFingertip) {
   Timeline timeline = Build({Note(1.0, 0.5, kStringA, 4, 2)});
   const FingerSegment* flight = FindSegment(timeline, kMiddle, FingerState::kPreFly);

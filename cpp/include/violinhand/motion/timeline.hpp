@@ -190,9 +190,15 @@ constexpr double kFirstPositionSemitone = 2.0;
 /// std::invalid_argument for a note that cannot be placed (timing outside
 /// [0, kLongestPiece_s], string, finger or stop out of
 /// range, a pitch the string cannot sound, a finger used twice at once except across two
-/// adjacent strings at the same stop).
+/// adjacent strings at the same stop), or for `fps` not 0 and not finite and > 0.
+///
+/// `fps`: the frame rate the timeline will be sampled at (frame n at n / fps), 0 for none.
+/// Where a move cuts a note's sound short, the sound still lasts past the first frame at or
+/// after the note's onset if that frame falls within the note: a note that spans a frame
+/// shows its finger on its stop there, however few frames a second are drawn.
 Timeline BuildTimeline(const ViolinModel& violin, const HandModel& hand,
-                       const std::vector<FingeredNote>& notes, const TimelineOptions& options);
+                       const std::vector<FingeredNote>& notes, const TimelineOptions& options,
+                       double fps = 0.0);
 
 /// Arc length of a pre-fly parabola from `from` to `to` bulging by `arc_height_m`.
 double FlightLength(const glm::dvec3& from, const glm::dvec3& to, double arc_height_m);
