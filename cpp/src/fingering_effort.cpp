@@ -588,7 +588,8 @@ double FingeringGraph::TransitionCost(int k, int a, int b) const {
 }
 
 void FingeringGraph::StepCosts(int k, int a, double* costs) const {
-  Step(*this, k, a).Costs(0, candidate_count(k + 1), costs);
+  Step step(*this, k, a);
+  for (int s = 0; s < kStringCount; ++s) step.StringCosts(s, costs + string_begin(k + 1, s));
 }
 
 FingeringGraph::Step::Step(const FingeringGraph& graph, int k, int a)
@@ -613,40 +614,46 @@ void FingeringGraph::Step::PrepareShifts() {
   for (int j = 0; j < frame_count; ++j) {
     const int frame = g.note_frames_[first_frame + j];
     const double d = std::abs(g.frame_x_m_[frame] - from_.frame_x_m);
-    const bool shifts = frame != from_.frame;
-    stopped_shift_[j] = shifts ? shift_fixed_ + d * (shift_per_m_ + shift_speed_ * d) : 0.0;
-    open_shift_[j] = shifts ? kInfiniteEffort : 0.0;  // an open string keeps the frame
+    shift_[j] = frame != from_.frame ? shift_fixed_ + d * (shift_per_m_ + shift_speed_ * d) : 0.0;
   }
   shifts_ready_ = true;
 }
 
-void FingeringGraph::Step::Costs(int first, int last, double* costs) {
+void FingeringGraph::Step::StringCosts(int string, double* costs) {
   const FingeringGraph& g = graph_;
   const int next = g.offsets_[k_ + 1];
+  const int begin = g.string_begin(k_ + 1, string);
+  const int end = g.string_begin(k_ + 1, string + 1);
+  if (begin == end) return;
   if (!melody_) {
     const Candidate* to = &g.candidates_[next];
-    for (int b = first; b < last; ++b) {
-      costs[b - first] = g.Transition(g.edges_[k_], from_, to[b]) + to[b].unary;
+    for (int b = begin; b < end; ++b) {
+      costs[b - begin] = g.Transition(g.edges_[k_], from_, to[b]) + to[b].unary;
     }
     return;
   }
   // The common step between two melody notes: Transition() with its terms for chords and
-  // broken double stops dropped; the shift is worked out once per frame of the next note and
-  // the crossing once per string.
-  if (!shifts_ready_) PrepareShifts();
-  const uint8_t* string = &g.hot_string_[next];
-  const uint8_t* finger = &g.hot_finger_[next];
-  const uint8_t* semitones = &g.hot_semitones_[next];
-  const uint8_t* slot = &g.hot_frame_slot_[next];
+  // broken double stops dropped. One string's candidates share the crossing and the stop
+  // (the note's pitch on that string), so whether the same finger makes a fifth; the shift is
+  // worked out once per frame of the next note.
   const double* unary = &g.hot_unary_[next];
-  for (int b = first; b < last; ++b) {
-    double cost = unary[b] + crossing_[string[b]] +
-                  (finger[b] == kOpenString ? open_shift_[slot[b]] : stopped_shift_[slot[b]]);
-    if (finger[b] == from_.finger) {
-      const bool fifth = string[b] == from_.string + 1 && semitones[b] == from_.semitones;
-      cost += fifth ? same_fifth_ : same_;
+  const uint8_t* slot = &g.hot_frame_slot_[next];
+  const double crossing = crossing_[string];
+  const int semitones = g.hot_semitones_[next + begin];
+  if (semitones == 0) {
+    // The open string, once per frame the hand may carry: only the frame it has is possible.
+    const int* frames = &g.note_frames_[g.frame_offsets_[k_ + 1]];
+    for (int b = begin; b < end; ++b) {
+      costs[b - begin] = frames[slot[b]] == from_.frame ? unary[b] + crossing : kInfiniteEffort;
     }
-    costs[b - first] = cost;
+    return;
+  }
+  if (!shifts_ready_) PrepareShifts();
+  const bool fifth = string == from_.string + 1 && semitones == from_.semitones;
+  const double same = fifth ? same_fifth_ : same_;
+  const uint8_t* finger = &g.hot_finger_[next];
+  for (int b = begin; b < end; ++b) {
+    costs[b - begin] = unary[b] + crossing + shift_[slot[b]] + (finger[b] == from_.finger ? same : 0.0);
   }
 }
 

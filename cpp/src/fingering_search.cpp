@@ -301,7 +301,7 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
           continue;
         }
         step.resize(end - begin);
-        from.Costs(begin, end, step.data());
+        from.StringCosts(string, step.data());
         double* g_next = g.data() + first + begin;
         int generated = 0;
         for (int b = 0; b < end - begin; ++b) {

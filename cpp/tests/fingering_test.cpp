@@ -227,9 +227,9 @@ TEST(Fingering, StepCostsAgreeWithTransitionCosts) {
 }
 
 // The search's pruning rests on three facts about a step, checked here against
-// TransitionCost: a note's candidates come string by string as string_begin says, a part of a
-// step costs what the whole step does there, and no step onto a string costs less than its
-// target's unary effort plus the step's lower bound for that string.
+// TransitionCost: a note's candidates come string by string as string_begin says, a string's
+// part of a step costs what the whole step does there, and no step onto a string costs less
+// than its target's unary effort plus the step's lower bound for that string.
 TEST(Fingering, StepPartsAndLowerBoundsAgreeWithTransitionCosts) {
   std::mt19937 rng(3);
   const FingeringGraph graph(AdultModel(), RandomNotes(rng, 200));
@@ -245,7 +245,7 @@ TEST(Fingering, StepPartsAndLowerBoundsAgreeWithTransitionCosts) {
         const int end = graph.string_begin(k + 1, string + 1);
         ASSERT_LE(begin, end);
         part.resize(end - begin);
-        step.Costs(begin, end, part.data());
+        step.StringCosts(string, part.data());
         for (int b = begin; b < end; ++b) {
           const Candidate& to = graph.candidate(k + 1, b);
           ASSERT_EQ(to.string, string) << "note " << k + 1 << " candidate " << b;

@@ -279,9 +279,9 @@ class FingeringGraph {
     /// The least a step onto `string` costs beyond its target's unary effort: the string
     /// crossing (every other term of a transition is >= 0).
     double LowerBound(int string) const { return crossing_[string]; }
-    /// costs[b - first] = TransitionCost(k, a, b) + candidate(k + 1, b).unary for the
-    /// candidates b = first .. last - 1 of note k + 1.
-    void Costs(int first, int last, double* costs);
+    /// costs[b - string_begin(k + 1, string)] = TransitionCost(k, a, b) + candidate(k + 1,
+    /// b).unary for the candidates b of note k + 1 on `string`.
+    void StringCosts(int string, double* costs);
 
    private:
     void PrepareShifts();
@@ -291,13 +291,13 @@ class FingeringGraph {
     const Candidate& from_;
     double crossing_[kStringCount];
     // A melody step (no chord, no broken double stop): its shift effort's coefficients, the
-    // same-finger efforts and, once a part of the step is asked for, the shift per frame
-    // slot of note k + 1 for a stopped and an open target (a search skips most steps whole).
+    // same-finger efforts and, once a stopped string's part of the step is asked for, the
+    // shift per frame slot of note k + 1 (a search skips most steps whole).
     bool melody_;
     double shift_fixed_ = 0.0, shift_per_m_ = 0.0, shift_speed_ = 0.0;
     double same_ = 0.0, same_fifth_ = 0.0;
     bool shifts_ready_ = false;
-    double stopped_shift_[kMaxFrames], open_shift_[kMaxFrames];
+    double shift_[kMaxFrames];
   };
 
   const FingeringModel& model() const { return model_; }
