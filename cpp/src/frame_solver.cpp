@@ -84,6 +84,18 @@ void FrameSolver::Reset() {
   rescue_failed_ = false;
 }
 
+FrameSolver::Carried FrameSolver::carried() const {
+  return {velocity_, begun_frames_, rescue_failed_, rescue_failed_begun_, rescue_failed_targets_};
+}
+
+void FrameSolver::Restore(const Carried& carried) {
+  velocity_ = carried.velocity;
+  begun_frames_ = carried.begun_frames;
+  rescue_failed_ = carried.rescue_failed;
+  rescue_failed_begun_ = carried.rescue_failed_begun;
+  rescue_failed_targets_ = carried.rescue_failed_targets;
+}
+
 void FrameSolver::BeginFrame(const FrameTargets& targets, const HandPose& previous, double dt_s) {
   if (!(dt_s > 0.0) || !std::isfinite(dt_s)) {
     throw std::invalid_argument("dt_s must be a positive frame interval in seconds, got " +
@@ -162,6 +174,11 @@ bool FrameSolver::FollowsHopelessFrame() {
 
 FrameSolution FrameSolver::Solve(const FrameTargets& targets, const HandPose& previous,
                                  double dt_s) {
+  return Optimise(targets, previous, dt_s, options_.rescue_infeasible);
+}
+
+FrameSolution FrameSolver::Optimise(const FrameTargets& targets, const HandPose& previous,
+                                    double dt_s, bool rescue) {
   BeginFrame(targets, previous, dt_s);
   WristParameters p = ToWristParameters(options_, previous.wrist);
   PowellSummary summary = MinimizeWrist(p);
@@ -185,7 +202,7 @@ FrameSolution FrameSolver::Solve(const FrameTargets& targets, const HandPose& pr
   }
   const auto velocity_before = velocity_;
   FrameSolution out = Complete(FromWristParameters(options_, p), summary);
-  if (out.feasible || !options_.rescue_infeasible) return out;
+  if (out.feasible || !rescue) return out;
   if (FollowsHopelessFrame()) return out;
 
   // Infeasible: a local minimum, or no pose at all. Search from the reference stepped along
@@ -231,6 +248,12 @@ void WristRepair::Validate() const {
   if (!(reach_tolerance_m > 0.0) || !std::isfinite(reach_tolerance_m)) {
     throw std::invalid_argument("WristRepair.reach_tolerance_m must be > 0, got " +
                                 std::to_string(reach_tolerance_m));
+  }
+  if (!(polish_ftol > 0.0) || !std::isfinite(polish_ftol) || !(polish_xtol > 0.0) ||
+      !std::isfinite(polish_xtol)) {
+    throw std::invalid_argument("WristRepair.polish_ftol and polish_xtol must be > 0, got " +
+                                std::to_string(polish_ftol) + " and " +
+                                std::to_string(polish_xtol));
   }
 }
 
@@ -364,13 +387,17 @@ FrameSolution FrameSolver::SolveWithWrist(const FrameTargets& targets, const Han
   }
   BeginFrame(targets, previous, dt_s);
   WristParameters p = ToWristParameters(options_, unit);
+  wrist_powell_.ftol = repair.polish_ftol;
+  wrist_powell_.xtol = repair.polish_xtol;
   const PowellSummary polish = MinimizeWrist(p);
+  wrist_powell_.ftol = options_.powell.ftol;
+  wrist_powell_.xtol = options_.powell.xtol;
   out = Complete(FromWristParameters(options_, p), polish);
   if (out.feasible) return out;
   // Still infeasible: the wrist lies in another valley than the one Powell went down. Solve
   // the frame as the optimisation mode does, from the previous wrist (with its restarts).
   velocity_ = velocity_before;
-  out = Solve(targets, previous, dt_s);
+  out = Optimise(targets, previous, dt_s, options_.rescue_infeasible && repair.rescue_polished);
   out.wrist_summary.iterations += polish.iterations;
   out.wrist_summary.evaluations += polish.evaluations;
   out.evaluations += polish.evaluations;

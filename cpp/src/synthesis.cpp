@@ -313,6 +313,12 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
       worst_before = std::max(worst_before, overspeed(p.poses[j - 1].wrist, p.poses[j].wrist));
     }
     const WristState start = p.poses[base].wrist;
+    // An approach that is not kept leaves the solver as frame n's own solve left it.
+    const FrameSolver::Carried carried = solver.carried();
+    const auto drop = [&] {
+      solver.Restore(carried);
+      return false;
+    };
     std::vector<FrameSolution> redone;
     HandPose before = p.poses[base];
     double worst_after = 0.0;
@@ -333,16 +339,17 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
       const bool was_feasible = j < n ? p.feasible[j] != 0 : solution.feasible;
       redone.push_back(
           solver.SolveWithWrist(frame_targets[j], before, dt, anchor.wrist, on_the_way));
-      // (NN mode keeps a frame infeasible before as its reach steps leave it.)
-      if (!redone.back().feasible && (!networks || was_feasible)) {
+      // (NN mode optimises no frame on the way: one its reach steps leave infeasible ends
+      // the approach if it was feasible before, else stays as they leave it.)
+      if (!redone.back().feasible && !networks) {
         redone.back() = solver.Solve(frame_targets[j], anchor, dt);
       }
-      if (was_feasible && !redone.back().feasible) return false;
+      if (was_feasible && !redone.back().feasible) return drop();
       worst_after = std::max(worst_after, overspeed(before.wrist, redone.back().pose.wrist));
+      // Longer approaches are tried too (below), so each must get within the top speeds.
+      if (worst_after >= worst_before || worst_after > 1.0) return drop();
       before = redone.back().pose;
     }
-    // Longer approaches are tried too (below), so each must get within the top speeds.
-    if (worst_after >= worst_before || worst_after > 1.0) return false;
     for (int j = base + 1; j < n; ++j) {
       record(j, frame_targets[j], redone[j - base - 1], WristSource::kApproaching);
     }

@@ -9,6 +9,7 @@
 #include <ceres/numeric_diff_first_order_function.h>
 #include <gtest/gtest.h>
 
+#include "violinhand/motion/wrist_networks.hpp"
 #include "wrist_geometry.hpp"
 #include "wrist_test_support.hpp"
 
@@ -338,6 +339,57 @@ TEST(FrameSolver, RescuesAFrameOnceWhileItsTargetsStayTheSame) {
   EXPECT_GT(solver.Solve(t, first.pose, kDt60).evaluations, 4 * next.evaluations);
   t.time_s += 2.0 * kDt60;
   EXPECT_GT(solver.Solve(t, first.pose, kDt60).evaluations, 4 * next.evaluations);
+}
+
+TEST(FrameSolver, RestoreDropsTheFramesSolvedOnTrial) {
+  // Two solvers solve the same frames, one with a trial frame in between that it drops: it
+  // then solves the next frame as the other, which saw no trial (the passive fingers' springs
+  // and the skipped rescue of a hopeless frame included).
+  Fixture fx;
+  FrameSolver solver(fx.hand, fx.violin, fx.options), untried(fx.hand, fx.violin, fx.options);
+  FrameTargets t = Stopped(fx.violin, StopDistance(fx.violin, 2),
+                           {{0, 1, 2}, {3, 1, HighestSemitone(fx.violin)}});
+  solver.Reset();
+  untried.Reset();
+  const HandPose rest = solver.RestPose(t.hand_position_x_m);
+  const FrameSolution first = solver.Solve(t, rest, kDt60);
+  untried.Solve(t, rest, kDt60);
+  ASSERT_FALSE(first.feasible);
+  const FrameSolver::Carried carried = solver.carried();
+  FrameTargets other = t;
+  other.time_s += kDt60;
+  other.target[3].x -= 0.01;
+  solver.Solve(other, first.pose, kDt60);
+  solver.Restore(carried);
+  t.time_s += kDt60;
+  const FrameSolution next = solver.Solve(t, first.pose, kDt60);
+  const FrameSolution expected = untried.Solve(t, first.pose, kDt60);
+  EXPECT_LT(4 * next.evaluations, first.evaluations);  // the rescue skipped
+  EXPECT_EQ(next.evaluations, expected.evaluations);
+  EXPECT_EQ(next.pose.wrist.position, expected.pose.wrist.position);
+  EXPECT_EQ(next.pose.wrist.orientation, expected.pose.wrist.orientation);
+  for (int d = 0; d < kDigitCount; ++d) EXPECT_EQ(next.pose.angles[d], expected.pose.angles[d]);
+}
+
+TEST(FrameSolver, AFailedPolishIsRescuedOnlyWhenAsked) {
+  // A stop beyond the little finger's reach: neither the polish nor any search makes the
+  // frame feasible; the rescue's twelve searches find a lower G at many more evaluations.
+  Fixture fx;
+  FrameSolver solver(fx.hand, fx.violin, fx.options);
+  const FrameTargets t = Stopped(fx.violin, StopDistance(fx.violin, 2),
+                                 {{0, 1, 2}, {3, 1, HighestSemitone(fx.violin)}});
+  const HandPose rest = solver.RestPose(t.hand_position_x_m);
+  WristRepair repair = NetworkWristOptions::DefaultRepair();
+  ASSERT_FALSE(repair.rescue_polished);
+  solver.Reset();
+  const FrameSolution quick = solver.SolveWithWrist(t, rest, kDt60, rest.wrist, repair);
+  repair.rescue_polished = true;
+  solver.Reset();
+  const FrameSolution searched = solver.SolveWithWrist(t, rest, kDt60, rest.wrist, repair);
+  EXPECT_FALSE(quick.feasible);
+  EXPECT_FALSE(searched.feasible);
+  EXPECT_GT(searched.evaluations, 4 * quick.evaluations);
+  EXPECT_LE(searched.g, quick.g);
 }
 
 // G as a Ceres first-order function (numeric central differences) of the six parameters.

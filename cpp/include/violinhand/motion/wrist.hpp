@@ -260,9 +260,22 @@ struct WristRepair {
   /// WristOptions::feasible_residual_m (0.5 mm), so the IK of the completion lands on it.
   double reach_tolerance_m = 0.0001;
   /// Still infeasible: redo the frame with the wrist from Powell over G started at the
-  /// (moved) wrist, and if that is infeasible too, by Solve (the optimisation mode's frame);
-  /// not where the frame before held the same stops and ended infeasible after all that.
+  /// (moved) wrist, and if that is infeasible too, by Solve (the optimisation mode's frame,
+  /// its rescue search only with rescue_polished); not where the frame before held the same
+  /// stops and ended infeasible after all that.
   bool polish_infeasible = false;
+  /// Whether Solve after a failed polish also runs its rescue search (twelve more Powell
+  /// searches, WristOptions::rescue_infeasible). NN mode's is off: on the whole first violin
+  /// part of Mozart's K. 155 at 60 fps the rescue made 9 of the 105 frames it searched
+  /// feasible, and took 40 % of NN mode's time.
+  bool rescue_polished = false;
+  /// Powell's ftol and xtol (PowellOptions) for the polish, its other settings those of
+  /// WristOptions::powell: looser than the optimisation mode's 1e-6 and 1e-3, since the
+  /// polish seeks a feasible pose near a wrist already close to one, not G's minimum to the
+  /// micrometre. On the whole K. 155/i part they cut NN mode's evaluations of G from 70 to 43
+  /// a frame, with 2 more infeasible frames of 17,106.
+  double polish_ftol = 1e-4;
+  double polish_xtol = 1e-2;
 
   /// Throws std::invalid_argument naming the first setting out of its range.
   void Validate() const;
@@ -314,6 +327,22 @@ class FrameSolver {
 
   /// Zeroes the passive fingers' velocities and forgets the last failed rescue.
   void Reset();
+
+  /// What the solver carries from one frame to the next: the passive fingers' angular
+  /// velocities (rad/s) and the last failed rescue. Taken before frames solved on trial and
+  /// put back with Restore when the trial is dropped, so that the next frame continues from
+  /// the frames kept.
+  struct Carried {
+    std::array<double, kFingerCount * kFreeAnglesPerDigit> velocity{};
+    long long begun_frames = 0;
+    bool rescue_failed = false;
+    long long rescue_failed_begun = 0;
+    FrameTargets rescue_failed_targets;
+  };
+  /// The state the next frame would start from.
+  Carried carried() const;
+  /// Puts back a state taken by carried().
+  void Restore(const Carried& carried);
 
   const HandModel& hand() const { return hand_; }
   const ViolinModel& violin() const { return violin_; }
@@ -368,6 +397,9 @@ class FrameSolver {
   // True when the frame just begun holds the stops of the frame begun just before it, which
   // ended infeasible after its rescue search (then this one counts as such a frame too).
   bool FollowsHopelessFrame();
+  // Solve, with its rescue search of an infeasible frame or without.
+  FrameSolution Optimise(const FrameTargets& targets, const HandPose& previous, double dt_s,
+                         bool rescue);
 
   HandModel hand_;
   ViolinModel violin_;
