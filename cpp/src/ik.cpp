@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include <Eigen/Core>
 
@@ -186,18 +187,23 @@ bool ReducedDirection(const Matrix3& hessian, const Vector3& gradient, const Vec
   return true;
 }
 
-// One descent from `current` (q inside the limits, r, J and the cost evaluated there) to a
-// converged or stationary point.
+// One descent from `start` (q inside the limits, r, J and the cost evaluated there) to a
+// converged or stationary point, which it returns in `start`.
 IkSummary DescendFrom(const DigitModel& digit, const Vector3& target, const Limits& limits,
-                      const IkOptions& options, Point& current) {
+                      const IkOptions& options, Point& start) {
   IkSummary summary;
-  summary.initial_residual_m = std::sqrt(current.cost);
+  summary.initial_residual_m = std::sqrt(start.cost);
   summary.status = IkStatus::kMaxIterations;
   const double tolerance_squared = options.tolerance_m * options.tolerance_m;
   const double switch_squared = options.second_order_ratio * options.second_order_ratio;
   bool second_order = false;
-  Point trial;
+  // The point the step starts from and the trial point, swapped when a step is accepted.
+  Point other;
+  Point* here = &start;
+  Point* there = &other;
   for (;;) {
+    const Point& current = *here;
+    Point& trial = *there;
     if (current.cost <= tolerance_squared) {
       summary.status = IkStatus::kConverged;
       break;
@@ -246,15 +252,16 @@ IkSummary DescendFrom(const DigitModel& digit, const Vector3& target, const Limi
     ++summary.iterations;
     const double moved = (trial.q - current.q).lpNorm<Eigen::Infinity>();
     const double previous_cost = current.cost;
-    current = trial;
-    if (current.cost > tolerance_squared &&
+    std::swap(here, there);
+    if (trial.cost > tolerance_squared &&
         (moved <= options.step_tolerance_rad ||
-         previous_cost - current.cost <= options.function_tolerance * previous_cost)) {
+         previous_cost - trial.cost <= options.function_tolerance * previous_cost)) {
       summary.status = IkStatus::kUnreachable;
       break;
     }
   }
-  summary.residual_m = std::sqrt(current.cost);
+  if (here != &start) start = *here;
+  summary.residual_m = std::sqrt(start.cost);
   return summary;
 }
 

@@ -326,31 +326,55 @@ double FrameSolver::CollisionViolation(int finger) const {
   return sum;
 }
 
-double FrameSolver::FingerFingerViolation(int a, int b, double contact) const {
-  const auto points = [&](int f, std::array<glm::dvec3, 4>& p) {
-    for (int k = 0; k < 3; ++k) p[k] = data_.joint_world[JointIndex(f, k)].translation;
-    p[3] = TipCentre(hand_, data_, f);
-  };
-  std::array<glm::dvec3, 4> pa, pb;
-  points(a, pa);
-  points(b, pb);
-  std::array<SegmentBox, 3> boxes_a, boxes_b;
-  for (int i = 0; i < 3; ++i) {
-    boxes_a[i] = BoxOf(pa[i], pa[i + 1]);
-    boxes_b[i] = BoxOf(pb[i], pb[i + 1]);
+namespace {
+
+// A finger's chain as the finger-finger contact reads it (violin frame, metres): its MCP, PIP
+// and DIP joints and its tip's centre, the box of each segment between them and the box of
+// the whole chain.
+struct FingerChain {
+  std::array<glm::dvec3, 4> points;
+  std::array<SegmentBox, 3> boxes;
+  SegmentBox whole;
+};
+
+FingerChain ChainOf(const HandModel& hand, const HandData& data, int finger) {
+  FingerChain chain;
+  for (int k = 0; k < 3; ++k) {
+    chain.points[k] = data.joint_world[JointIndex(finger, k)].translation;
   }
-  // A pair whose boxes lie farther apart than the contact distance adds exactly 0.
+  chain.points[3] = TipCentre(hand, data, finger);
+  for (int i = 0; i < 3; ++i) chain.boxes[i] = BoxOf(chain.points[i], chain.points[i + 1]);
+  chain.whole = {glm::min(chain.boxes[0].low, glm::min(chain.boxes[1].low, chain.boxes[2].low)),
+                 glm::max(chain.boxes[0].high, glm::max(chain.boxes[1].high, chain.boxes[2].high))};
+  return chain;
+}
+
+// Sum over the segment pairs of two chains of (shortfall of their distance below `contact` /
+// finger_radius)^2.
+double ContactViolation(const FingerChain& a, const FingerChain& b, double contact,
+                        double finger_radius) {
+  // Two chains, or two segments, whose boxes lie farther apart than the contact distance add
+  // exactly 0.
   const double apart = (contact + kBoundMargin_m) * (contact + kBoundMargin_m);
+  if (contact > 0.0 && BoxGapSquared(a.whole, b.whole) >= apart) return 0.0;
   double sum = 0.0;
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) {
-      if (contact > 0.0 && BoxGapSquared(boxes_a[i], boxes_b[j]) >= apart) continue;
-      const double d = internal::SegmentDistance(pa[i], pa[i + 1], pb[j], pb[j + 1]);
-      const double v = Positive(contact - d) / options_.finger_radius_m;
+      if (contact > 0.0 && BoxGapSquared(a.boxes[i], b.boxes[j]) >= apart) continue;
+      const double d =
+          internal::SegmentDistance(a.points[i], a.points[i + 1], b.points[j], b.points[j + 1]);
+      const double v = Positive(contact - d) / finger_radius;
       sum += v * v;
     }
   }
   return sum;
+}
+
+}  // namespace
+
+double FrameSolver::FingerFingerViolation(int a, int b, double contact) const {
+  return ContactViolation(ChainOf(hand_, data_, a), ChainOf(hand_, data_, b), contact,
+                          options_.finger_radius_m);
 }
 
 double FrameSolver::CrossingViolation(int a, int b) const {
@@ -415,10 +439,14 @@ void FrameSolver::Terms(const WristState& wrist, std::array<double, kGTermCount>
 
   double crossing = 0.0, friction = 0.0, collision = 0.0, limits = 0.0, spread = 0.0;
   double residual = 0.0;
+  // Each finger's chain once, for the contacts with both its neighbours.
+  std::array<FingerChain, kFingerCount> chains;
+  for (int f = 0; f < kFingerCount; ++f) chains[f] = ChainOf(hand_, data_, f);
   for (int f = 0; f < kFingerCount; ++f) {
     if (f + 1 < kFingerCount) {
       crossing += CrossingViolation(f, f + 1);
-      collision += FingerFingerViolation(f, f + 1, 2.0 * o.finger_radius_m);
+      collision +=
+          ContactViolation(chains[f], chains[f + 1], 2.0 * o.finger_radius_m, o.finger_radius_m);
       spread += SpreadViolation(f, f + 1);
     }
     collision += CollisionViolation(f);
