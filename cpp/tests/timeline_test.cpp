@@ -365,7 +365,8 @@ TEST(Timeline, ANoteCutShortBeforeAShiftStillShowsAtItsFirstFrame) {
   const std::vector<FingeredNote> notes = {Note(0.45, 0.15, kStringA, 5, 3, 1),
                                            Note(0.6, 0.3, kStringE, 8, 3, 3)};
   const double fps = 12.0;
-  const FingerSegment* cut = FindSegment(Build(notes), kRing, FingerState::kSound, 0);
+  const Timeline without_frames = Build(notes);
+  const FingerSegment* cut = FindSegment(without_frames, kRing, FingerState::kSound, 0);
   ASSERT_NE(cut, nullptr);
   // The first frame at or after the onset, at 0.5 s, falls within the note.
   const double frame_s = std::ceil(0.45 * fps) / fps;
