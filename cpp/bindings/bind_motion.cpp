@@ -171,6 +171,7 @@ void BindMotion(py::module_& m) {
       .def_readwrite("fastest_shift_fraction", &TimelineOptions::fastest_shift_fraction)
       .def_readwrite("shift_min_sound_fraction", &TimelineOptions::shift_min_sound_fraction)
       .def_readwrite("keep_fingers_down", &TimelineOptions::keep_fingers_down)
+      .def_readwrite("kept_down_spacing_m", &TimelineOptions::kept_down_spacing_m)
       .def("validate", &TimelineOptions::Validate,
            "Raise ValueError naming the first bad setting.");
 

@@ -146,8 +146,9 @@ std::vector<Contact> BuildContacts(const std::vector<FingeredNote>& notes,
       Contact& c = contacts[open[f]];
       if (n.onset_s - c.last_onset_s < kSimultaneous_s) continue;  // a double stop
       const bool same_string = c.OnString(n.string);
-      const bool ahead = same_string && n.finger > f + 1 && p.stop.x_m > c.x_m &&
-                         SameHandPlace(n, notes[c.first_note]);
+      const bool ahead = same_string && n.finger > f + 1 &&
+                         p.stop.x_m - c.x_m >= (n.finger - (f + 1)) * options.kept_down_spacing_m &&
+                         p.stop.x_m > c.x_m && SameHandPlace(n, notes[c.first_note]);
       if (options.keep_fingers_down && ahead) {
         c.kept_down = true;
         c.kept_until_s = std::max(c.kept_until_s, n.onset_s + n.duration_s);
@@ -403,6 +404,7 @@ void TimelineOptions::Validate() const {
   RequireAtLeast(shift_speed_fraction, 1e-3, "shift_speed_fraction");
   RequireAtLeast(fastest_shift_fraction, 1e-3, "fastest_shift_fraction");
   RequireAtLeast(min_flight_time_s, 0.0, "min_flight_time_s");
+  RequireAtLeast(kept_down_spacing_m, 0.0, "kept_down_spacing_m");
   if (!(min_sound_fraction >= 0.0 && min_sound_fraction < 1.0)) {
     throw std::invalid_argument("TimelineOptions.min_sound_fraction must lie in [0, 1), got " +
                                 std::to_string(min_sound_fraction));

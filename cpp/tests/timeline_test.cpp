@@ -228,6 +228,29 @@ TEST(Timeline, FingersStayDownBehindHigherFingersOnTheSameString) {
   EXPECT_DOUBLE_EQ(FindSegment(lifted, kIndex, FingerState::kSound)->end_s, 1 * e);
 }
 
+TEST(Timeline, AFingerLiftsWhereTheNextOneHasNoRoomBesideIt) {
+  // D#6 then E6 on the E string in sixth position, index then middle finger: the two stops
+  // lie 9.7 mm apart, less than two fingers side by side, so the index lifts as the middle
+  // lands. A semitone in first position (C#5 D5 on the A string, 14.6 mm) leaves it room.
+  const double e = kEighthAt72;
+  const ViolinModel violin;
+  const auto kept_until = [&](int string, int semitones, int position) {
+    const Timeline t = Build({Note(0, e, string, semitones, 1, position),
+                              Note(e, e, string, semitones + 1, 2, position),
+                              Note(2 * e, e, string, semitones + 3, 3, position)});
+    return FindSegment(t, kIndex, FingerState::kSound)->end_s;
+  };
+  const double high_gap_m = StopDistance(violin, 12) - StopDistance(violin, 11);
+  ASSERT_LT(high_gap_m, TimelineOptions().kept_down_spacing_m);
+  EXPECT_DOUBLE_EQ(kept_until(kStringE, 11, 6), 1 * e);
+  ASSERT_GT(StopDistance(violin, 5) - StopDistance(violin, 4),
+            TimelineOptions().kept_down_spacing_m);
+  EXPECT_DOUBLE_EQ(kept_until(kStringA, 4, 1), 3 * e);
+  TimelineOptions crowded;
+  crowded.kept_down_spacing_m = -1.0;
+  EXPECT_THROW(crowded.Validate(), std::invalid_argument);
+}
+
 TEST(Timeline, OpenStringsKeepTheHandInPlace) {
   const double e = kEighthAt72;
   const Timeline timeline = Build({Note(0, e, kStringD, 4, 2, 1), Note(e, e, kStringA, 0, 0, 1),

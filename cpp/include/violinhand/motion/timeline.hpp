@@ -104,8 +104,13 @@ struct TimelineOptions {
   /// hand arrives late.
   double shift_min_sound_fraction = 0.25;
   /// Keep a finger down while later notes on the same string are played by fingers ahead of
-  /// it (closer to the bridge) in the same position, as violinists do.
+  /// it (closer to the bridge) in the same position, as violinists do ...
   bool keep_fingers_down = true;
+  /// ... where the later finger and each finger between them have this much room along the
+  /// string: 12 mm, two of the 6 mm bony cores of WristOptions::finger_radius_m (Greiner
+  /// 1991) side by side. Semitones above the eighth stop lie closer (9.7 mm at the octave):
+  /// there the finger lifts as the next lands, or their bones would press together.
+  double kept_down_spacing_m = 0.012;
 
   /// Throws std::invalid_argument naming the first setting out of its range.
   void Validate() const;
