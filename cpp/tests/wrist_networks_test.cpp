@@ -470,6 +470,26 @@ FrameSolution Settled(FrameSolver& solver, const FrameTargets& t) {
   return optimised;
 }
 
+// A two-finger frame (first and third fingers on the A and D strings in first position), the
+// optimisation mode's settled wrist for it, and networks that answer that wrist moved
+// `offset_m` along its third parameter (toward the fingerboard for a negative offset), with
+// the frame before already at their wrist.
+struct OffsetNetworksFrame {
+  FrameTargets targets;
+  FrameSolution optimised;
+  WristNetworks set;
+  HandPose previous;
+};
+OffsetNetworksFrame OffsetNetworks(const Fixture& fx, FrameSolver& solver, double offset_m) {
+  const FrameTargets t = Stopped(fx.violin, StopDistance(fx.violin, 2), {{0, 1, 2}, {2, 1, 5}});
+  const FrameSolution optimised = Settled(solver, t);
+  WristParameters wrong = ToWristParameters(fx.options, optimised.pose.wrist);
+  wrong[2] += offset_m;
+  HandPose previous = optimised.pose;
+  previous.wrist = FromWristParameters(fx.options, wrong);
+  return {t, optimised, ConstantSet(wrong), previous};
+}
+
 TEST(NetworkMode, TheWristFollowsTheNetworksAtMostAtTheHandsTopSpeed) {
   Fixture fx;
   FrameSolver solver(fx.hand, fx.violin, fx.options);
@@ -517,17 +537,14 @@ TEST(NetworkMode, TheWristFollowsTheNetworksAtMostAtTheHandsTopSpeed) {
 TEST(NetworkMode, APolishFromTheNetworksWristReachesAStopTheyMiss) {
   Fixture fx;
   FrameSolver solver(fx.hand, fx.violin, fx.options);
-  const FrameTargets t = Stopped(fx.violin, StopDistance(fx.violin, 2), {{0, 1, 2}, {2, 1, 5}});
-  const FrameSolution optimised = Settled(solver, t);
-  ASSERT_TRUE(optimised.feasible);
   // Networks that put the wrist 3 cm too close to the fingerboard: a knuckle goes into the
   // instrument (the stops stay within reach; the reach steps below take a wrist too far).
-  WristParameters wrong = ToWristParameters(fx.options, optimised.pose.wrist);
-  wrong[2] -= 0.03;
-  const WristNetworks set = ConstantSet(wrong);
+  const OffsetNetworksFrame frame = OffsetNetworks(fx, solver, -0.03);
+  ASSERT_TRUE(frame.optimised.feasible);
+  const FrameTargets& t = frame.targets;
+  const WristNetworks& set = frame.set;
   WristNetworkWorkspace workspace = set.MakeWorkspace();
-  HandPose previous = optimised.pose;
-  previous.wrist = FromWristParameters(fx.options, wrong);
+  const HandPose& previous = frame.previous;
   NetworkWristOptions options;
   options.repair = WristRepair();  // neither reach steps nor polish
   NetworkFrameInfo info;
@@ -553,15 +570,12 @@ TEST(NetworkMode, APolishFromTheNetworksWristReachesAStopTheyMiss) {
 TEST(NetworkMode, ReachStepsMoveTheNetworksWristOntoTheStopsWithoutPowell) {
   Fixture fx;
   FrameSolver solver(fx.hand, fx.violin, fx.options);
-  const FrameTargets t = Stopped(fx.violin, StopDistance(fx.violin, 2), {{0, 1, 2}, {2, 1, 5}});
-  const FrameSolution optimised = Settled(solver, t);
-  ASSERT_TRUE(optimised.feasible);
-  WristParameters wrong = ToWristParameters(fx.options, optimised.pose.wrist);
-  wrong[2] += 0.03;
-  const WristNetworks set = ConstantSet(wrong);
+  const OffsetNetworksFrame frame = OffsetNetworks(fx, solver, 0.03);
+  ASSERT_TRUE(frame.optimised.feasible);
+  const FrameTargets& t = frame.targets;
+  const WristNetworks& set = frame.set;
   WristNetworkWorkspace workspace = set.MakeWorkspace();
-  HandPose previous = optimised.pose;
-  previous.wrist = FromWristParameters(fx.options, wrong);
+  const HandPose& previous = frame.previous;
   NetworkWristOptions options;
   options.repair.polish_infeasible = false;
   NetworkFrameInfo info;
