@@ -473,11 +473,19 @@ FrameSolution Settled(FrameSolver& solver, const FrameTargets& t) {
 // A two-finger frame (first and third fingers on the A and D strings in first position), the
 // optimisation mode's settled wrist for it, and networks that answer that wrist moved
 // `offset_m` along its third parameter (toward the fingerboard for a negative offset), with
-// the frame before already at their wrist.
+// their workspace and the frame before already at their wrist.
 struct OffsetNetworksFrame {
+  /// The frame by NN mode with these networks, at 60 fps.
+  FrameSolution Solve(FrameSolver& solver, const NetworkWristOptions& options,
+                      NetworkFrameInfo* info) {
+    return SolveFrameWithNetworks(solver, set, workspace, options, targets, previous, kDt60,
+                                  kTurnRate, info);
+  }
+
   FrameTargets targets;
   FrameSolution optimised;
   WristNetworks set;
+  WristNetworkWorkspace workspace;
   HandPose previous;
 };
 OffsetNetworksFrame OffsetNetworks(const Fixture& fx, FrameSolver& solver, double offset_m) {
@@ -487,7 +495,9 @@ OffsetNetworksFrame OffsetNetworks(const Fixture& fx, FrameSolver& solver, doubl
   wrong[2] += offset_m;
   HandPose previous = optimised.pose;
   previous.wrist = FromWristParameters(fx.options, wrong);
-  return {t, optimised, ConstantSet(wrong), previous};
+  WristNetworks set = ConstantSet(wrong);
+  WristNetworkWorkspace workspace = set.MakeWorkspace();
+  return {t, optimised, std::move(set), std::move(workspace), previous};
 }
 
 TEST(NetworkMode, TheWristFollowsTheNetworksAtMostAtTheHandsTopSpeed) {
@@ -539,28 +549,22 @@ TEST(NetworkMode, APolishFromTheNetworksWristReachesAStopTheyMiss) {
   FrameSolver solver(fx.hand, fx.violin, fx.options);
   // Networks that put the wrist 3 cm too close to the fingerboard: a knuckle goes into the
   // instrument (the stops stay within reach; the reach steps below take a wrist too far).
-  const OffsetNetworksFrame frame = OffsetNetworks(fx, solver, -0.03);
+  OffsetNetworksFrame frame = OffsetNetworks(fx, solver, -0.03);
   ASSERT_TRUE(frame.optimised.feasible);
-  const FrameTargets& t = frame.targets;
-  const WristNetworks& set = frame.set;
-  WristNetworkWorkspace workspace = set.MakeWorkspace();
-  const HandPose& previous = frame.previous;
   NetworkWristOptions options;
   options.repair = WristRepair();  // neither reach steps nor polish
   NetworkFrameInfo info;
-  const FrameSolution raw =
-      SolveFrameWithNetworks(solver, set, workspace, options, t, previous, kDt60, kTurnRate, &info);
+  const FrameSolution raw = frame.Solve(solver, options, &info);
   EXPECT_FALSE(raw.feasible);
   EXPECT_FALSE(info.polished);
   options.repair.polish_infeasible = true;
-  const FrameSolution polished =
-      SolveFrameWithNetworks(solver, set, workspace, options, t, previous, kDt60, kTurnRate, &info);
+  const FrameSolution polished = frame.Solve(solver, options, &info);
   EXPECT_TRUE(info.polished);
   EXPECT_GT(polished.wrist_summary.evaluations, 0);
   EXPECT_TRUE(polished.feasible);
   HandData data;
   ForwardKinematics(fx.hand, polished.pose, data);
-  for (int f : {0, 2}) EXPECT_LE(glm::distance(data.pad_point[f], t.target[f]), 0.0005);
+  for (int f : {0, 2}) EXPECT_LE(glm::distance(data.pad_point[f], frame.targets.target[f]), 0.0005);
   EXPECT_LT(polished.g, raw.g);
 }
 
@@ -570,17 +574,12 @@ TEST(NetworkMode, APolishFromTheNetworksWristReachesAStopTheyMiss) {
 TEST(NetworkMode, ReachStepsMoveTheNetworksWristOntoTheStopsWithoutPowell) {
   Fixture fx;
   FrameSolver solver(fx.hand, fx.violin, fx.options);
-  const OffsetNetworksFrame frame = OffsetNetworks(fx, solver, 0.03);
+  OffsetNetworksFrame frame = OffsetNetworks(fx, solver, 0.03);
   ASSERT_TRUE(frame.optimised.feasible);
-  const FrameTargets& t = frame.targets;
-  const WristNetworks& set = frame.set;
-  WristNetworkWorkspace workspace = set.MakeWorkspace();
-  const HandPose& previous = frame.previous;
   NetworkWristOptions options;
   options.repair.polish_infeasible = false;
   NetworkFrameInfo info;
-  const FrameSolution reached =
-      SolveFrameWithNetworks(solver, set, workspace, options, t, previous, kDt60, kTurnRate, &info);
+  const FrameSolution reached = frame.Solve(solver, options, &info);
   EXPECT_TRUE(reached.feasible);
   EXPECT_FALSE(info.polished);
   EXPECT_GT(info.reach_steps, 0);
@@ -589,12 +588,12 @@ TEST(NetworkMode, ReachStepsMoveTheNetworksWristOntoTheStopsWithoutPowell) {
   HandData data;
   ForwardKinematics(fx.hand, reached.pose, data);
   for (int f : {0, 2}) {
-    EXPECT_LE(glm::distance(data.pad_point[f], t.target[f]), options.repair.reach_tolerance_m);
+    EXPECT_LE(glm::distance(data.pad_point[f], frame.targets.target[f]),
+              options.repair.reach_tolerance_m);
   }
-  EXPECT_LT(glm::distance(reached.pose.wrist.position, previous.wrist.position), 0.03);
+  EXPECT_LT(glm::distance(reached.pose.wrist.position, frame.previous.wrist.position), 0.03);
   options.repair = WristRepair();
-  const FrameSolution raw =
-      SolveFrameWithNetworks(solver, set, workspace, options, t, previous, kDt60, kTurnRate, &info);
+  const FrameSolution raw = frame.Solve(solver, options, &info);
   EXPECT_FALSE(raw.feasible);
   EXPECT_LT(reached.g, raw.g);
 }
