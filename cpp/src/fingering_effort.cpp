@@ -594,12 +594,19 @@ void FingeringGraph::StepCosts(int k, int a, double* costs) const {
 
 FingeringGraph::Step::Step(const FingeringGraph& graph, int k, int a)
     : graph_(graph), k_(k), from_(graph.candidate(k, a)) {
+  // The melody step reads the candidate's fields from the hot arrays, which relaxing note k
+  // brought into the cache; from_ itself is read only for chords and broken double stops.
+  const int c = graph.offsets_[k] + a;
+  from_string_ = graph.hot_string_[c];
+  from_finger_ = graph.hot_finger_[c];
+  from_semitones_ = graph.hot_semitones_[c];
+  from_frame_ = graph.note_frames_[graph.frame_offsets_[k] + graph.hot_frame_slot_[c]];
   const Edge& edge = graph.edges_[k];
-  for (int s = 0; s < kStringCount; ++s) crossing_[s] = graph.CrossingCost(edge, from_.string, s);
+  for (int s = 0; s < kStringCount; ++s) crossing_[s] = graph.CrossingCost(edge, from_string_, s);
   melody_ = !(edge.chord || edge.broken_pair || edge.broken_run);
   if (!melody_) return;
   const FingeringOptions& o = graph.model_.options;
-  const int from_open = from_.finger == kOpenString;
+  const int from_open = from_finger_ == kOpenString;
   shift_fixed_ = edge.discount[from_open] * o.shift_weight;
   shift_per_m_ = edge.discount[from_open] * o.shift_weight_per_cm * 100.0;
   shift_speed_ = edge.speed[from_open];
@@ -611,10 +618,11 @@ void FingeringGraph::Step::PrepareShifts() {
   const FingeringGraph& g = graph_;
   const int first_frame = g.frame_offsets_[k_ + 1];
   const int frame_count = g.frame_offsets_[k_ + 2] - first_frame;
+  const double from_x_m = g.frame_x_m_[from_frame_];
   for (int j = 0; j < frame_count; ++j) {
     const int frame = g.note_frames_[first_frame + j];
-    const double d = std::abs(g.frame_x_m_[frame] - from_.frame_x_m);
-    shift_[j] = frame != from_.frame ? shift_fixed_ + d * (shift_per_m_ + shift_speed_ * d) : 0.0;
+    const double d = std::abs(g.frame_x_m_[frame] - from_x_m);
+    shift_[j] = frame != from_frame_ ? shift_fixed_ + d * (shift_per_m_ + shift_speed_ * d) : 0.0;
   }
   shifts_ready_ = true;
 }
@@ -644,16 +652,16 @@ void FingeringGraph::Step::StringCosts(int string, double* costs) {
     // The open string, once per frame the hand may carry: only the frame it has is possible.
     const int* frames = &g.note_frames_[g.frame_offsets_[k_ + 1]];
     for (int b = begin; b < end; ++b) {
-      costs[b - begin] = frames[slot[b]] == from_.frame ? unary[b] + crossing : kInfiniteEffort;
+      costs[b - begin] = frames[slot[b]] == from_frame_ ? unary[b] + crossing : kInfiniteEffort;
     }
     return;
   }
   if (!shifts_ready_) PrepareShifts();
-  const bool fifth = string == from_.string + 1 && semitones == from_.semitones;
+  const bool fifth = string == from_string_ + 1 && semitones == from_semitones_;
   const double same = fifth ? same_fifth_ : same_;
   const uint8_t* finger = &g.hot_finger_[next];
   for (int b = begin; b < end; ++b) {
-    costs[b - begin] = unary[b] + crossing + shift_[slot[b]] + (finger[b] == from_.finger ? same : 0.0);
+    costs[b - begin] = unary[b] + crossing + shift_[slot[b]] + (finger[b] == from_finger_ ? same : 0.0);
   }
 }
 

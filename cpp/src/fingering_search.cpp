@@ -253,12 +253,6 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
     const std::vector<int> offsets = Offsets(graph);
     std::vector<double> g(offsets.back(), kInfiniteEffort);
     std::vector<int> parent(offsets.back(), -1);
-    std::vector<double> unary(offsets.back());
-    for (int k = 0; k < n; ++k) {
-      for (int c = offsets[k]; c < offsets[k + 1]; ++c) {
-        unary[c] = graph.candidate(k, c - offsets[k]).unary;
-      }
-    }
     // Per note k and string: the largest g(k, b) - unary(k, b) over its candidates b on that
     // string (infinite while one is unreached). A step never costs less than its target's
     // unary effort plus the string crossing, so a prefix at note k - 1 whose cost plus the
@@ -317,7 +311,7 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
         s.nodes_generated += generated;
         s.duplicates_pruned += end - begin - generated;
         if (generated == 0) continue;  // nothing cheaper: the bound stands
-        bound = LargestDifference(g_next, &unary[first + begin], end - begin);
+        bound = LargestDifference(g_next, graph.unary_efforts(k + 1) + begin, end - begin);
       }
     }
     if (goal < 0) {
@@ -326,11 +320,11 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
     }
     const std::vector<int> path = PathFromForward(graph, offsets, parent, goal - offsets[n - 1]);
     Fingering result = FingeringOfPath(graph, path);
-    // Per node: cost, unary, parent, queue slot; per note its offset and its strings' bounds;
-    // the queue.
+    // Per node: cost, parent, queue slot; per note its offset and its strings' bounds; the
+    // queue.
     s.peak_memory_bytes =
         static_cast<int64_t>(offsets.size() * (sizeof(int) + kStringCount * sizeof(double)) +
-                             g.size() * (2 * sizeof(double) + sizeof(int) * 2) +
+                             g.size() * (sizeof(double) + sizeof(int) * 2) +
                              s.peak_queue * sizeof(NodeQueue::Entry));
     s.status = FingeringStatus::kOptimal;
     s.total_cost = result.total_cost;

@@ -252,6 +252,8 @@ class FingeringGraph {
   const std::vector<int>& order() const { return order_; }
   int candidate_count(int k) const { return offsets_[k + 1] - offsets_[k]; }
   const Candidate& candidate(int k, int c) const { return candidates_[offsets_[k] + c]; }
+  /// candidate(k, c).unary for c = 0 .. candidate_count(k) - 1, contiguous.
+  const double* unary_efforts(int k) const { return hot_unary_.data() + offsets_[k]; }
   int64_t total_candidates() const { return static_cast<int64_t>(candidates_.size()); }
   /// False when some note has no allowed candidate.
   bool feasible() const;
@@ -289,6 +291,7 @@ class FingeringGraph {
     const FingeringGraph& graph_;
     int k_;
     const Candidate& from_;
+    int from_string_, from_finger_, from_semitones_, from_frame_;
     double crossing_[kStringCount];
     // A melody step (no chord, no broken double stop): its shift effort's coefficients, the
     // same-finger efforts and, once a stopped string's part of the step is asked for, the
