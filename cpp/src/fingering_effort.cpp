@@ -226,6 +226,12 @@ FingeringGraph::FingeringGraph(const FingeringModel& model, const std::vector<Fi
   }
   frame_x_m_.resize(highest_semitone_ + 1);
   posture_scale_.resize(highest_semitone_ + 1);
+  const FingeringOptions& options = model_.options;
+  crossing_by_strings_[0] = 0.0;
+  for (int crossed = 1; crossed < kStringCount; ++crossed) {
+    crossing_by_strings_[crossed] =
+        options.crossing_weight + options.crossing_skip_weight * (crossed - 1);
+  }
   const double first_semitone = StopDistance(model_.violin, kFirstPositionFrame + 1) -
                                 StopDistance(model_.violin, kFirstPositionFrame);
   for (int s = 0; s <= highest_semitone_; ++s) {
@@ -487,31 +493,41 @@ void FingeringGraph::BuildCandidates(const std::vector<FingeringNote>& notes,
     }
     offsets_.push_back(static_cast<int>(candidates_.size()));
   }
-  // The distinct frames of each note, each candidate's index among them, and where each
-  // string's candidates begin.
-  frame_offsets_.assign(1, 0);
-  string_offsets_.clear();
-  std::vector<int> slot_of(highest_semitone_ + 1);
+  // The fields a step reads, and each note's runs (one string, one finger), string by string.
+  for (const Candidate& cand : candidates_) {
+    hot_string_.push_back(static_cast<uint8_t>(cand.string));
+    hot_finger_.push_back(static_cast<uint8_t>(cand.finger));
+    hot_frame_.push_back(static_cast<uint8_t>(cand.frame));
+    hot_semitones_.push_back(static_cast<uint8_t>(cand.semitones));
+    hot_unary_.push_back(cand.unary);
+  }
+  run_offsets_.clear();
   for (int k = 0; k < n; ++k) {
-    std::fill(slot_of.begin(), slot_of.end(), -1);
-    for (int c = offsets_[k]; c < offsets_[k + 1]; ++c) {
-      const Candidate& cand = candidates_[c];
-      if (slot_of[cand.frame] < 0) {
-        slot_of[cand.frame] = static_cast<int>(note_frames_.size()) - frame_offsets_[k];
-        note_frames_.push_back(cand.frame);
+    int c = offsets_[k];
+    for (int string = 0; string < kStringCount; ++string) {
+      const int first = static_cast<int>(runs_.size());
+      run_offsets_.push_back(first);
+      for (; c < offsets_[k + 1] && candidates_[c].string == string; ++c) {
+        const Candidate& cand = candidates_[c];
+        const int b = c - offsets_[k];
+        if (static_cast<int>(runs_.size()) == first || runs_.back().finger != cand.finger) {
+          runs_.push_back({b, b, string, cand.finger, cand.semitones, cand.frame, cand.frame,
+                           cand.frame_x_m, cand.frame_x_m});
+        }
+        Run& run = runs_.back();
+        run.end = b + 1;
+        if (cand.frame < run.frame_low) {
+          run.frame_low = cand.frame;
+          run.x_low_m = cand.frame_x_m;
+        }
+        if (cand.frame > run.frame_high) {
+          run.frame_high = cand.frame;
+          run.x_high_m = cand.frame_x_m;
+        }
       }
-      hot_string_.push_back(static_cast<uint8_t>(cand.string));
-      hot_finger_.push_back(static_cast<uint8_t>(cand.finger));
-      hot_semitones_.push_back(static_cast<uint8_t>(cand.semitones));
-      hot_frame_slot_.push_back(static_cast<uint8_t>(slot_of[cand.frame]));
-      hot_unary_.push_back(cand.unary);
-    }
-    frame_offsets_.push_back(static_cast<int>(note_frames_.size()));
-    for (int s = 0, c = offsets_[k]; s <= kStringCount; ++s) {
-      while (c < offsets_[k + 1] && candidates_[c].string < s) ++c;
-      string_offsets_.push_back(c - offsets_[k]);
     }
   }
+  run_offsets_.push_back(static_cast<int>(runs_.size()));
 }
 
 bool FingeringGraph::feasible() const {
@@ -541,10 +557,7 @@ double FingeringGraph::PairStretch(const Candidate& a, const Candidate& b) const
 }
 
 inline double FingeringGraph::CrossingCost(const Edge& edge, int string_a, int string_b) const {
-  const int crossed = std::abs(string_b - string_a);
-  if (edge.chord || crossed == 0) return 0.0;
-  const FingeringOptions& o = model_.options;
-  return (o.crossing_weight + o.crossing_skip_weight * (crossed - 1)) * edge.crossing_factor;
+  return edge.chord ? 0.0 : crossing_by_strings_[std::abs(string_b - string_a)] * edge.crossing_factor;
 }
 
 inline double FingeringGraph::Transition(const Edge& edge, const Candidate& a,
@@ -588,8 +601,10 @@ double FingeringGraph::TransitionCost(int k, int a, int b) const {
 }
 
 void FingeringGraph::StepCosts(int k, int a, double* costs) const {
-  Step step(*this, k, a);
-  for (int s = 0; s < kStringCount; ++s) step.StringCosts(s, costs + string_begin(k + 1, s));
+  const Step step(*this, k, a);
+  for (int r = first_run(k + 1, 0); r < first_run(k + 1, kStringCount); ++r) {
+    step.RunCosts(run(r), costs + run(r).begin);
+  }
 }
 
 FingeringGraph::Step::Step(const FingeringGraph& graph, int k, int a)
@@ -599,14 +614,15 @@ FingeringGraph::Step::Step(const FingeringGraph& graph, int k, int a)
   const int c = graph.offsets_[k] + a;
   from_string_ = graph.hot_string_[c];
   from_finger_ = graph.hot_finger_[c];
-  from_semitones_ = graph.hot_semitones_[c];
-  from_frame_ = graph.note_frames_[graph.frame_offsets_[k] + graph.hot_frame_slot_[c]];
+  from_frame_ = graph.hot_frame_[c];
+  from_x_m_ = graph.frame_x_m_[from_frame_];
   const Edge& edge = graph.edges_[k];
   for (int s = 0; s < kStringCount; ++s) crossing_[s] = graph.CrossingCost(edge, from_string_, s);
   melody_ = !(edge.chord || edge.broken_pair || edge.broken_run);
   if (!melody_) return;
   const FingeringOptions& o = graph.model_.options;
   const int from_open = from_finger_ == kOpenString;
+  from_semitones_ = graph.hot_semitones_[c];
   shift_fixed_ = edge.discount[from_open] * o.shift_weight;
   shift_per_m_ = edge.discount[from_open] * o.shift_weight_per_cm * 100.0;
   shift_speed_ = edge.speed[from_open];
@@ -614,54 +630,34 @@ FingeringGraph::Step::Step(const FingeringGraph& graph, int k, int a)
   same_fifth_ = edge.same_pitch || from_open ? 0.0 : o.same_finger_fifth_weight;
 }
 
-void FingeringGraph::Step::PrepareShifts() {
-  const FingeringGraph& g = graph_;
-  const int first_frame = g.frame_offsets_[k_ + 1];
-  const int frame_count = g.frame_offsets_[k_ + 2] - first_frame;
-  const double from_x_m = g.frame_x_m_[from_frame_];
-  for (int j = 0; j < frame_count; ++j) {
-    const int frame = g.note_frames_[first_frame + j];
-    const double d = std::abs(g.frame_x_m_[frame] - from_x_m);
-    shift_[j] = frame != from_frame_ ? shift_fixed_ + d * (shift_per_m_ + shift_speed_ * d) : 0.0;
-  }
-  shifts_ready_ = true;
-}
-
-void FingeringGraph::Step::StringCosts(int string, double* costs) {
+void FingeringGraph::Step::RunCosts(const Run& run, double* costs) const {
   const FingeringGraph& g = graph_;
   const int next = g.offsets_[k_ + 1];
-  const int begin = g.string_begin(k_ + 1, string);
-  const int end = g.string_begin(k_ + 1, string + 1);
-  if (begin == end) return;
   if (!melody_) {
     const Candidate* to = &g.candidates_[next];
-    for (int b = begin; b < end; ++b) {
-      costs[b - begin] = g.Transition(g.edges_[k_], from_, to[b]) + to[b].unary;
+    for (int b = run.begin; b < run.end; ++b) {
+      costs[b - run.begin] = g.Transition(g.edges_[k_], from_, to[b]) + to[b].unary;
     }
     return;
   }
   // The common step between two melody notes: Transition() with its terms for chords and
-  // broken double stops dropped. One string's candidates share the crossing and the stop
-  // (the note's pitch on that string), so whether the same finger makes a fifth; the shift is
-  // worked out once per frame of the next note.
+  // broken double stops dropped. A run's candidates share the crossing and the same-finger
+  // effort; each pays the shift to its frame.
   const double* unary = &g.hot_unary_[next];
-  const uint8_t* slot = &g.hot_frame_slot_[next];
-  const double crossing = crossing_[string];
-  const int semitones = g.hot_semitones_[next + begin];
-  if (semitones == 0) {
-    // The open string, once per frame the hand may carry: only the frame it has is possible.
-    const int* frames = &g.note_frames_[g.frame_offsets_[k_ + 1]];
-    for (int b = begin; b < end; ++b) {
-      costs[b - begin] = frames[slot[b]] == from_frame_ ? unary[b] + crossing : kInfiniteEffort;
+  const uint8_t* frame = &g.hot_frame_[next];
+  const double crossing = crossing_[run.string];
+  if (run.finger == kOpenString) {
+    for (int b = run.begin; b < run.end; ++b) {
+      costs[b - run.begin] = frame[b] == from_frame_ ? unary[b] + crossing : kInfiniteEffort;
     }
     return;
   }
-  if (!shifts_ready_) PrepareShifts();
-  const bool fifth = string == from_string_ + 1 && semitones == from_semitones_;
-  const double same = fifth ? same_fifth_ : same_;
-  const uint8_t* finger = &g.hot_finger_[next];
-  for (int b = begin; b < end; ++b) {
-    costs[b - begin] = unary[b] + crossing + shift_[slot[b]] + (finger[b] == from_finger_ ? same : 0.0);
+  const double shared = crossing + SameFinger(run);
+  for (int b = run.begin; b < run.end; ++b) {
+    const double d = std::abs(g.frame_x_m_[frame[b]] - from_x_m_);
+    const double shift =
+        frame[b] != from_frame_ ? shift_fixed_ + d * (shift_per_m_ + shift_speed_ * d) : 0.0;
+    costs[b - run.begin] = unary[b] + shared + shift;
   }
 }
 

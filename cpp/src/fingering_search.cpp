@@ -148,12 +148,20 @@ class NodeQueue {
   void SiftDown(int i) {
     const Entry e = heap_[i];
     const int n = static_cast<int>(heap_.size());
+    const Entry* heap = heap_.data();
     while (true) {
       const int first = 4 * i + 1;
       if (first >= n) break;
-      int best = first;
-      for (int c = first + 1; c < std::min(first + 4, n); ++c) {
-        if (heap_[c].key < heap_[best].key) best = c;
+      int best;
+      if (first + 4 <= n) {  // all four children: the smaller of two pairs
+        const int low = heap[first + 1].key < heap[first].key ? first + 1 : first;
+        const int high = heap[first + 3].key < heap[first + 2].key ? first + 3 : first + 2;
+        best = heap[high].key < heap[low].key ? high : low;
+      } else {
+        best = first;
+        for (int c = first + 1; c < n; ++c) {
+          if (heap[c].key < heap[best].key) best = c;
+        }
       }
       if (!(heap_[best].key < e.key)) break;
       Place(i, heap_[best]);
@@ -253,13 +261,19 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
     const std::vector<int> offsets = Offsets(graph);
     std::vector<double> g(offsets.back(), kInfiniteEffort);
     std::vector<int> parent(offsets.back(), -1);
-    // Per note k and string: the largest g(k, b) - unary(k, b) over its candidates b on that
-    // string (infinite while one is unreached). A step never costs less than its target's
-    // unary effort plus the string crossing, so a prefix at note k - 1 whose cost plus the
-    // crossing reaches this bound makes no candidate of k on that string cheaper: that part
-    // of its expansion is skipped. Prefixes come off the queue cheapest first, so late ones
-    // often are.
-    std::vector<double> no_gain_above(static_cast<size_t>(n) * kStringCount, kInfiniteEffort);
+    // Per run of candidates (one note, string and finger) and per note and string: the
+    // largest g(b) - unary(b) over their candidates b (infinite while one is unreached). No
+    // step onto a run costs less than its target's unary effort plus the step's lower bound
+    // for the run (for the string: the crossing), so a prefix whose cost plus that bound
+    // reaches the largest difference makes none of them cheaper: that part of its expansion
+    // is skipped, the string whole before its runs. Prefixes come off the queue cheapest
+    // first, so late ones often are.
+    std::vector<double> no_gain_on_string(static_cast<size_t>(n) * kStringCount, kInfiniteEffort);
+    std::vector<double> no_gain_on_run(graph.first_run(n - 1, kStringCount), kInfiniteEffort);
+    // (An infinite least skips all but the unreached, whose steps cost infinity anyway.)
+    const auto no_gain = [](double least, double largest) {
+      return largest < least * (1.0 - kRoundingMargin);
+    };
     NodeQueue queue(offsets.back());
     s.initial_cost = kInfiniteEffort;
     for (int c = 0; c < graph.candidate_count(0); ++c) {
@@ -269,7 +283,9 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
       s.initial_cost = std::min(s.initial_cost, g[c]);
     }
     int goal = -1;
-    std::vector<double> step;
+    int most_candidates = 0;
+    for (int k = 0; k < n; ++k) most_candidates = std::max(most_candidates, graph.candidate_count(k));
+    std::vector<double> step(most_candidates);
     while (!queue.Empty()) {
       s.peak_queue = std::max<int64_t>(s.peak_queue, static_cast<int64_t>(queue.size()));
       // Each state is on the queue once, and comes off with its least cost as its key.
@@ -284,34 +300,46 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
       const int a = top.node - offsets[k];
       FingeringGraph::Step from(graph, k, a);
       const int first = offsets[k + 1];
+      const double* unary_next = graph.unary_efforts(k + 1);
       for (int string = 0; string < kStringCount; ++string) {
-        const int begin = graph.string_begin(k + 1, string);
-        const int end = graph.string_begin(k + 1, string + 1);
-        if (begin == end) continue;
-        double& bound = no_gain_above[static_cast<size_t>(k + 1) * kStringCount + string];
-        const double least = g_top + from.LowerBound(string);
-        if (least - bound > kRoundingMargin * least) {
-          s.duplicates_pruned += end - begin;
+        const int first_run = graph.first_run(k + 1, string);
+        const int end_run = graph.first_run(k + 1, string + 1);
+        if (first_run == end_run) continue;
+        double& string_largest =
+            no_gain_on_string[static_cast<size_t>(k + 1) * kStringCount + string];
+        if (no_gain(g_top + from.LowerBound(string), string_largest)) {
+          s.duplicates_pruned += graph.run(end_run - 1).end - graph.run(first_run).begin;
           continue;
         }
-        step.resize(end - begin);
-        from.StringCosts(string, step.data());
-        double* g_next = g.data() + first + begin;
-        int generated = 0;
-        for (int b = 0; b < end - begin; ++b) {
-          // A prefix ending in the same state as a cheaper one is a duplicate: the rest of the
-          // cost depends on the state alone. (An impossible step costs infinity: never
-          // cheaper.)
-          const double cost = g_top + step[b];
-          if (!(cost < g_next[b]) || !queue.Push(cost, first + begin + b, k + 1)) continue;
-          g_next[b] = cost;
-          parent[first + begin + b] = a;
-          ++generated;
+        double largest = -kInfiniteEffort;
+        for (int r = first_run; r < end_run; ++r) {
+          const FingeringGraph::Run& run = graph.run(r);
+          const int count = run.end - run.begin;
+          if (!no_gain(g_top + from.LowerBound(run), no_gain_on_run[r])) {
+            from.RunCosts(run, step.data());
+            double* g_next = g.data() + first + run.begin;
+            int generated = 0;
+            for (int b = 0; b < count; ++b) {
+              // A prefix ending in the same state as a cheaper one is a duplicate: the rest of
+              // the cost depends on the state alone. (An impossible step costs infinity: never
+              // cheaper.)
+              const double cost = g_top + step[b];
+              if (!(cost < g_next[b]) || !queue.Push(cost, first + run.begin + b, k + 1)) continue;
+              g_next[b] = cost;
+              parent[first + run.begin + b] = a;
+              ++generated;
+            }
+            s.nodes_generated += generated;
+            s.duplicates_pruned += count - generated;
+            if (generated > 0) {
+              no_gain_on_run[r] = LargestDifference(g_next, unary_next + run.begin, count);
+            }
+          } else {
+            s.duplicates_pruned += count;
+          }
+          largest = std::max(largest, no_gain_on_run[r]);
         }
-        s.nodes_generated += generated;
-        s.duplicates_pruned += end - begin - generated;
-        if (generated == 0) continue;  // nothing cheaper: the bound stands
-        bound = LargestDifference(g_next, graph.unary_efforts(k + 1) + begin, end - begin);
+        string_largest = largest;
       }
     }
     if (goal < 0) {
@@ -320,12 +348,11 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
     }
     const std::vector<int> path = PathFromForward(graph, offsets, parent, goal - offsets[n - 1]);
     Fingering result = FingeringOfPath(graph, path);
-    // Per node: cost, parent, queue slot; per note its offset and its strings' bounds; the
-    // queue.
-    s.peak_memory_bytes =
-        static_cast<int64_t>(offsets.size() * (sizeof(int) + kStringCount * sizeof(double)) +
-                             g.size() * (sizeof(double) + sizeof(int) * 2) +
-                             s.peak_queue * sizeof(NodeQueue::Entry));
+    // Per node: cost, parent, queue slot; per note its offset; per run its bound; the queue.
+    s.peak_memory_bytes = static_cast<int64_t>(offsets.size() * sizeof(int) +
+                                               (no_gain_on_string.size() + no_gain_on_run.size()) * sizeof(double) +
+                                               g.size() * (sizeof(double) + sizeof(int) * 2) +
+                                               s.peak_queue * sizeof(NodeQueue::Entry));
     s.status = FingeringStatus::kOptimal;
     s.total_cost = result.total_cost;
     return result;

@@ -227,41 +227,61 @@ TEST(Fingering, StepCostsAgreeWithTransitionCosts) {
 }
 
 // The search's pruning rests on three facts about a step, checked here against
-// TransitionCost: a note's candidates come string by string as string_begin says, a string's
-// part of a step costs what the whole step does there, and no step onto a string costs less
-// than its target's unary effort plus the step's lower bound for that string.
-TEST(Fingering, StepPartsAndLowerBoundsAgreeWithTransitionCosts) {
+// TransitionCost: a note's runs cover its candidates in order, each run's on one string with
+// one finger and frames within the run's range; a run's part of a step costs what the whole
+// step does there; and no step onto a run costs less than its target's unary effort plus the
+// step's lower bound for the run (infinite only where every candidate is impossible).
+TEST(Fingering, StepRunsAndLowerBoundsAgreeWithTransitionCosts) {
   std::mt19937 rng(3);
   const FingeringGraph graph(AdultModel(), RandomNotes(rng, 200));
   std::vector<double> part;
-  int64_t bounded = 0;
+  int64_t bounded = 0, beyond_crossing = 0;
   for (int k = 0; k + 1 < graph.note_count(); ++k) {
-    ASSERT_EQ(graph.string_begin(k + 1, 0), 0);
-    ASSERT_EQ(graph.string_begin(k + 1, kStringCount), graph.candidate_count(k + 1));
+    int covered = 0;
+    for (int r = graph.first_run(k + 1, 0); r < graph.first_run(k + 1, kStringCount); ++r) {
+      const FingeringGraph::Run& run = graph.run(r);
+      ASSERT_EQ(run.begin, covered) << "note " << k + 1 << " run " << r;
+      ASSERT_LT(run.begin, run.end);
+      covered = run.end;
+      for (int b = run.begin; b < run.end; ++b) {
+        const Candidate& to = graph.candidate(k + 1, b);
+        ASSERT_EQ(to.string, run.string);
+        ASSERT_EQ(to.finger, run.finger);
+        ASSERT_EQ(to.semitones, run.semitones);
+        ASSERT_GE(to.frame, run.frame_low);
+        ASSERT_LE(to.frame, run.frame_high);
+      }
+    }
+    ASSERT_EQ(covered, graph.candidate_count(k + 1));
     for (int a = 0; a < graph.candidate_count(k); ++a) {
-      FingeringGraph::Step step(graph, k, a);
-      for (int string = 0; string < kStringCount; ++string) {
-        const int begin = graph.string_begin(k + 1, string);
-        const int end = graph.string_begin(k + 1, string + 1);
-        ASSERT_LE(begin, end);
-        part.resize(end - begin);
-        step.StringCosts(string, part.data());
-        for (int b = begin; b < end; ++b) {
-          const Candidate& to = graph.candidate(k + 1, b);
-          ASSERT_EQ(to.string, string) << "note " << k + 1 << " candidate " << b;
+      const FingeringGraph::Step step(graph, k, a);
+      for (int r = graph.first_run(k + 1, 0); r < graph.first_run(k + 1, kStringCount); ++r) {
+        const FingeringGraph::Run& run = graph.run(r);
+        part.resize(run.end - run.begin);
+        step.RunCosts(run, part.data());
+        const double bound = step.LowerBound(run);
+        bool any_possible = false;
+        for (int b = run.begin; b < run.end; ++b) {
           const double transition = graph.TransitionCost(k, a, b);
           if (std::isinf(transition)) {
-            EXPECT_TRUE(std::isinf(part[b - begin]));
+            EXPECT_TRUE(std::isinf(part[b - run.begin]));
             continue;
           }
-          EXPECT_NEAR(part[b - begin], transition + to.unary, 1e-12);
-          EXPECT_LE(step.LowerBound(string), transition + 1e-12);
-          bounded += step.LowerBound(string) > 0.0;
+          any_possible = true;
+          EXPECT_NEAR(part[b - run.begin], transition + graph.candidate(k + 1, b).unary, 1e-12);
+          EXPECT_LE(bound, transition + 1e-12);
+          bounded += bound > 0.0;
         }
+        if (!any_possible) continue;
+        EXPECT_FALSE(std::isinf(bound));
+        // On the same string no crossing is paid: a positive bound there is the shift's or
+        // the same finger's.
+        beyond_crossing += run.string == graph.candidate(k, a).string && bound > 0.0;
       }
     }
   }
   EXPECT_GT(bounded, 0);  // the bound is not trivially zero on these notes
+  EXPECT_GT(beyond_crossing, 0);
 }
 
 TEST(Fingering, BestFirstSearchFindsTheDynamicProgrammesOptimum) {

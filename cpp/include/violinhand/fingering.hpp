@@ -264,43 +264,56 @@ class FingeringGraph {
   /// costs[b] = TransitionCost(k, a, b) + candidate(k + 1, b).unary for every candidate b of
   /// note k + 1 (`costs` holds candidate_count(k + 1) values): one step of every solver.
   void StepCosts(int k, int a, double* costs) const;
-  /// The candidates of note k on `string` (0 .. kStringCount - 1) are string_begin(k, string)
-  /// .. string_begin(k, string + 1) - 1: a note's candidates come string by string.
-  int string_begin(int k, int string) const {
-    return string_offsets_[k * (kStringCount + 1) + string];
-  }
-
-  /// More distinct frames than any note's candidates have (more semitones than a
-  /// fingerboard has).
+  /// More semitones than a fingerboard has: a graph refuses a violin whose fingerboard reaches
+  /// this far (frames are kept in a byte).
   static constexpr int kMaxFrames = 64;
 
-  /// One step from candidate a of note k, worked out once for any part of note k + 1.
+  /// A run of one note's candidates: those on one string with one finger (or open), which
+  /// come together, frames rising. The search bounds a step's cost run by run.
+  struct Run {
+    int begin = 0, end = 0;  ///< the note's candidates begin .. end - 1
+    int string = 0, finger = 0;
+    int semitones = 0;                  ///< their stop above the open string
+    int frame_low = 0, frame_high = 0;  ///< their lowest and highest frame
+    double x_low_m = 0.0, x_high_m = 0.0;  ///< those frames' stops: metres from the nut
+  };
+  /// Note k's runs on `string` are run(first_run(k, string)) .. run(first_run(k, string + 1)
+  /// - 1); string = 0 .. kStringCount (first_run(k, kStringCount) = first_run(k + 1, 0)).
+  /// Runs come in candidate order, string by string, and cover each candidate once.
+  int first_run(int k, int string) const { return run_offsets_[k * kStringCount + string]; }
+  const Run& run(int r) const { return runs_[r]; }
+
+  /// One step from candidate a of note k, worked out once for any run of note k + 1.
   class Step {
    public:
     Step(const FingeringGraph& graph, int k, int a);
-    /// The least a step onto `string` costs beyond its target's unary effort: the string
-    /// crossing (every other term of a transition is >= 0).
+    /// No step onto `string` costs less than this beyond its target's unary effort: the
+    /// string crossing (every other term of a transition is >= 0).
     double LowerBound(int string) const { return crossing_[string]; }
-    /// costs[b - string_begin(k + 1, string)] = TransitionCost(k, a, b) + candidate(k + 1,
-    /// b).unary for the candidates b of note k + 1 on `string`.
-    void StringCosts(int string, double* costs);
+    /// No step onto a candidate of `run` (of note k + 1) costs less than this beyond its
+    /// unary effort: the string crossing; in a melody step also the same-finger effort and
+    /// the shift to the run's nearest frame (every other term of a transition is >= 0).
+    /// kInfiniteEffort when no candidate of the run can follow.
+    double LowerBound(const Run& run) const;
+    /// costs[b - run.begin] = TransitionCost(k, a, b) + candidate(k + 1, b).unary for the
+    /// candidates b of `run`.
+    void RunCosts(const Run& run, double* costs) const;
 
    private:
-    void PrepareShifts();
+    // The same-finger effort of a melody step onto `run` (constant over a run).
+    double SameFinger(const Run& run) const;
 
     const FingeringGraph& graph_;
     int k_;
     const Candidate& from_;
     int from_string_, from_finger_, from_semitones_, from_frame_;
+    double from_x_m_;
     double crossing_[kStringCount];
-    // A melody step (no chord, no broken double stop): its shift effort's coefficients, the
-    // same-finger efforts and, once a stopped string's part of the step is asked for, the
-    // shift per frame slot of note k + 1 (a search skips most steps whole).
+    // A melody step (no chord, no broken double stop): its shift effort's coefficients and
+    // the same-finger efforts.
     bool melody_;
     double shift_fixed_ = 0.0, shift_per_m_ = 0.0, shift_speed_ = 0.0;
     double same_ = 0.0, same_fifth_ = 0.0;
-    bool shifts_ready_ = false;
-    double shift_[kMaxFrames];
   };
 
   const FingeringModel& model() const { return model_; }
@@ -331,17 +344,37 @@ class FingeringGraph {
   std::vector<int> order_;
   std::vector<int> offsets_;
   std::vector<Candidate> candidates_;
-  // The fields StepCosts reads, one array each for its inner loop, and each note's distinct
-  // frames (note_frames_[frame_offsets_[k] ..]) with each candidate's index among them.
-  std::vector<uint8_t> hot_string_, hot_finger_, hot_semitones_, hot_frame_slot_;
+  // The fields a step reads, one array each for its inner loops, and each note's runs.
+  std::vector<uint8_t> hot_string_, hot_finger_, hot_frame_, hot_semitones_;
   std::vector<double> hot_unary_;
-  std::vector<int> note_frames_, frame_offsets_;
-  std::vector<int> string_offsets_;  // per note: kStringCount + 1 flat candidate indices
+  std::vector<Run> runs_;
+  std::vector<int> run_offsets_;  // per note and string, and one past the last
   std::vector<Edge> edges_;            // edges_[k]: serial k -> k + 1
   std::vector<double> frame_x_m_;      // x of the stop `s` semitones up, s = 0 .. highest
   std::vector<double> posture_scale_;  // per frame: its semitone's length over first position's
+  // String crossing before the edge's factor, by the number of strings crossed.
+  std::array<double, kStringCount> crossing_by_strings_{};
   int highest_semitone_ = 0;
 };
+
+inline double FingeringGraph::Step::SameFinger(const Run& run) const {
+  if (run.finger != from_finger_) return 0.0;
+  const bool fifth = run.string == from_string_ + 1 && run.semitones == from_semitones_;
+  return fifth ? same_fifth_ : same_;
+}
+
+inline double FingeringGraph::Step::LowerBound(const Run& run) const {
+  const double crossing = crossing_[run.string];
+  if (!melody_) return crossing;
+  // An open string keeps the hand's frame: only from a frame among the run's.
+  const bool inside = run.frame_low <= from_frame_ && from_frame_ <= run.frame_high;
+  if (run.finger == kOpenString) return inside ? crossing : kInfiniteEffort;
+  const double bound = crossing + SameFinger(run);
+  if (inside) return bound;
+  // The shift grows with the distance, so the run's nearest frame costs least.
+  const double d = from_frame_ < run.frame_low ? run.x_low_m - from_x_m_ : from_x_m_ - run.x_high_m;
+  return bound + shift_fixed_ + d * (shift_per_m_ + shift_speed_ * d);
+}
 
 /// A fingering in score order.
 struct Fingering {
