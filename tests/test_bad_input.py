@@ -545,6 +545,16 @@ def test_hand_speeds_must_be_positive_and_finite(field: str, value: float) -> No
         hand.validate()
 
 
+@pytest.mark.parametrize("field", ["polish_ftol", "polish_xtol"])
+@pytest.mark.parametrize("value", [np.nan, np.inf, 0.0, -1e-3])
+def test_nn_mode_polish_tolerances_must_be_positive_and_finite(field: str, value: float) -> None:
+    options = violinhand.SynthesisOptions()
+    setattr(options.networks, field, value)
+    assert getattr(options.networks, field) == value or np.isnan(value)  # reaches the C++ side
+    with pytest.raises(ValueError, match="polish_ftol and polish_xtol"):
+        options.validate()
+
+
 @pytest.mark.parametrize(
     "call",
     [

@@ -355,6 +355,19 @@ void BindWristNetworks(py::module_& m) {
           [](const NetworkWristOptions& o) { return o.repair.polish_infeasible; },
           [](NetworkWristOptions& o, bool v) { o.repair.polish_infeasible = v; },
           "Polish a frame still infeasible by Powell over G.")
+      .def_property(
+          "rescue_polished",
+          [](const NetworkWristOptions& o) { return o.repair.rescue_polished; },
+          [](NetworkWristOptions& o, bool v) { o.repair.rescue_polished = v; },
+          "After a failed polish, also run the optimisation mode's rescue search.")
+      .def_property(
+          "polish_ftol", [](const NetworkWristOptions& o) { return o.repair.polish_ftol; },
+          [](NetworkWristOptions& o, double v) { o.repair.polish_ftol = v; },
+          "Powell's relative tolerance on G for the polish.")
+      .def_property(
+          "polish_xtol", [](const NetworkWristOptions& o) { return o.repair.polish_xtol; },
+          [](NetworkWristOptions& o, double v) { o.repair.polish_xtol = v; },
+          "Powell's tolerance on the scaled wrist for the polish.")
       .def("validate", &NetworkWristOptions::Validate,
            "Raise ValueError naming the first bad setting.");
 

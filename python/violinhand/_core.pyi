@@ -1382,12 +1382,28 @@ class NetworkWristOptions:
         Raise ValueError naming the first bad setting.
         """
     @property
+    def polish_ftol(self) -> float:
+        """
+        Powell's relative tolerance on G for the polish.
+        """
+    @polish_ftol.setter
+    def polish_ftol(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def polish_infeasible(self) -> bool:
         """
         Polish a frame still infeasible by Powell over G.
         """
     @polish_infeasible.setter
     def polish_infeasible(self, arg1: bool) -> None:
+        ...
+    @property
+    def polish_xtol(self) -> float:
+        """
+        Powell's tolerance on the scaled wrist for the polish.
+        """
+    @polish_xtol.setter
+    def polish_xtol(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def reach_iterations(self) -> int:
@@ -1404,6 +1420,14 @@ class NetworkWristOptions:
         """
     @reach_tolerance_m.setter
     def reach_tolerance_m(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rescue_polished(self) -> bool:
+        """
+        After a failed polish, also run the optimisation mode's rescue search.
+        """
+    @rescue_polished.setter
+    def rescue_polished(self, arg1: bool) -> None:
         ...
     @property
     def rest_time_constant_s(self) -> float:
