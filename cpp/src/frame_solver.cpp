@@ -413,12 +413,21 @@ FrameSolution FrameSolver::Complete(const WristState& wrist, const PowellSummary
     if (!IsActive(targets_.state[f])) pose_.angles[f] = CoupledAngles(hand_.digits[f], passive_[f]);
   }
   ForwardKinematics(hand_, pose_, data_);
+  // A finger off the strings that touches the instrument or a neighbour yields: an idle one
+  // from its spring's pose, one in flight from its pose on its path (a soft target), which it
+  // then misses by what the flight residual counts.
   for (int f = 0; f < kFingerCount; ++f) {
-    if (IsActive(targets_.state[f]) || PassiveCollision(f) <= 0.0) continue;
+    if (targets_.pad_constrained[f] || PassiveCollision(f) <= 0.0) continue;
+    if (IsActive(targets_.state[f])) {
+      passive_[f] = {pose_.angles[f][0], pose_.angles[f][1], pose_.angles[f][2]};
+    }
     evaluations_ += OptimisePassive(f);
     ++out.passive_optimised;
+    ForwardKinematics(hand_, pose_, data_);
+    if (IsActive(targets_.state[f])) {
+      residual_m_[f] = glm::length(data_.pad_point[f] - targets_.target[f]);
+    }
   }
-  ForwardKinematics(hand_, pose_, data_);
   Terms(wrist, out.g_terms);
   for (double t : out.g_terms) out.g += t;
 
@@ -448,7 +457,7 @@ FrameSolution FrameSolver::Complete(const WristState& wrist, const PowellSummary
       const glm::dvec3& joint = data_.joint_world[JointIndex(f, k)].translation;
       if (InstrumentClearance(joint, options_.finger_radius_m) < -depth) infeasible(f);
     }
-    if (!IsActive(targets_.state[f])) {
+    if (!targets_.pad_constrained[f]) {
       const double r = hand_.digits[f].pad_radius_m;
       if (InstrumentClearance(data_.pad_point[f] - r * data_.pad_normal[f], r) < -depth) {
         infeasible(f);

@@ -308,7 +308,10 @@ double FrameSolver::CollisionViolation(int finger) const {
     sum += (v / o.joint_clearance_m) * (v / o.joint_clearance_m);
   }
   const double r = hand_.digits[finger].pad_radius_m;
-  if (!IsActive(targets_.state[finger])) {
+  // A fingertip off the strings keeps clear of them, in flight as at rest: a flight's path
+  // runs above the strings, but the pose that puts its pad point there may turn the pad up
+  // and the tip's other side into a string.
+  if (!targets_.pad_constrained[finger]) {
     const glm::dvec3 tip = TipCentre(hand_, data_, finger);
     if (ClearsInstrument(tip, r, o.tip_clearance_m)) return sum;
     const double d = InstrumentClearance(tip, r);

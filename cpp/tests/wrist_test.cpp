@@ -70,6 +70,21 @@ FrameSolution Hold(FrameSolver& solver, const FrameTargets& t, int frames) {
   return sol;
 }
 
+// `pose` with its ring finger bent until its tip's sphere lies 3 mm inside the fingerboard
+// or a string (or as far as it bends); `data` gets its forward kinematics, `depth` the
+// sphere's signed clearance from the instrument (negative inside).
+HandPose SinkRingTip(const Fixture& fx, const HandPose& pose, HandData& data, double& depth) {
+  HandPose bent = pose;
+  depth = 0.0;
+  for (double flex = 0.0; flex <= 1.9 && depth > -0.003; flex += 0.01) {
+    bent.angles[kRing] = CoupledAngles(fx.hand.digits[kRing], {0.3, 0.0, flex});
+    ForwardKinematics(fx.hand, bent, data);
+    const glm::dvec3 c = TipCentre(fx.hand, data, kRing);
+    depth = SignedDistanceToInstrument(fx.violin, c) - fx.hand.digits[kRing].pad_radius_m;
+  }
+  return bent;
+}
+
 TEST(WristGeometry, SegmentDistanceEqualsDenseSampling) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-0.05, 0.05);
@@ -219,15 +234,9 @@ TEST(WristG, PassiveTipInTheFingerboardCosts) {
   const FrameTargets t = Stopped(fx.violin, StopDistance(fx.violin, 2), {{0, 2, 2}});
   const FrameSolution held = Hold(solver, t, 2);
   // Bend the passive ring finger until its tip sphere sinks into the fingerboard or a string.
-  HandPose bent = held.pose;
   HandData data;
   double depth = 0.0;
-  for (double flex = 0.0; flex <= 1.9 && depth > -0.003; flex += 0.01) {
-    bent.angles[kRing] = CoupledAngles(fx.hand.digits[kRing], {0.3, 0.0, flex});
-    ForwardKinematics(fx.hand, bent, data);
-    const glm::dvec3 c = TipCentre(fx.hand, data, kRing);
-    depth = SignedDistanceToInstrument(fx.violin, c) - fx.hand.digits[kRing].pad_radius_m;
-  }
+  const HandPose bent = SinkRingTip(fx, held.pose, data, depth);
   ASSERT_LE(depth, -0.003);
   // A tiny step keeps the spring where it starts: G sees the bent finger.
   solver.BeginFrame(t, bent, 1e-9);
@@ -239,6 +248,31 @@ TEST(WristG, PassiveTipInTheFingerboardCosts) {
   solver.EvaluateG(ToWristParameters(fx.options, held.pose.wrist), &terms);
   EXPECT_LT(terms[kGCollision], 1e-3 * fx.options.weight_collision * v * v);
   // The solve lifts the finger out of the wood.
+  const FrameSolution sol = solver.Solve(t, bent, kDt60);
+  EXPECT_GE(sol.passive_optimised, 1);
+  ExpectPhysical(fx, t, sol);
+}
+
+TEST(WristG, AFlyingTipInTheFingerboardCostsAndYields) {
+  // The ring finger in flight to a point on its path that its pose reaches only with its
+  // tip's sphere sunk into the fingerboard or a string (its pad point above them): G counts
+  // it as it counts a passive tip, and the solve moves the finger off its path, clear.
+  Fixture fx;
+  FrameSolver solver(fx.hand, fx.violin, fx.options);
+  FrameTargets t = Stopped(fx.violin, StopDistance(fx.violin, 2), {{0, 2, 2}});
+  const FrameSolution held = Hold(solver, t, 2);
+  HandData data;
+  double depth = 0.0;
+  const HandPose bent = SinkRingTip(fx, held.pose, data, depth);
+  ASSERT_LE(depth, -0.003);
+  t.state[kRing] = FingerState::kPreFly;
+  t.string[kRing] = kStringA;
+  t.target[kRing] = data.pad_point[kRing];
+  solver.BeginFrame(t, bent, kDt60);
+  std::array<double, kGTermCount> terms;
+  solver.EvaluateG(ToWristParameters(fx.options, bent.wrist), &terms);
+  const double v = (fx.options.tip_clearance_m - depth) / fx.options.tip_clearance_m;
+  EXPECT_GE(terms[kGCollision], fx.options.weight_collision * v * v * (1 - 1e-3));
   const FrameSolution sol = solver.Solve(t, bent, kDt60);
   EXPECT_GE(sol.passive_optimised, 1);
   ExpectPhysical(fx, t, sol);

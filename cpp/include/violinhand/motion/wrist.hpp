@@ -125,9 +125,10 @@ struct WristOptions {
 
   // (3) Collision avoidance.
   double weight_collision = 1.0;
-  /// A passive fingertip (its pad sphere) closer than this to a string, the fingerboard or
-  /// the neck costs, and so does a pressing pad this close to a string that sounds open
-  /// (FrameTargets::open_string_sounding); 2 mm keeps a finger from touching (muting) it.
+  /// A fingertip off the strings (its pad sphere; idle or in flight) closer than this to a
+  /// string, the fingerboard or the neck costs, and so does a pressing pad this close to a
+  /// string that sounds open (FrameTargets::open_string_sounding); 2 mm keeps a finger from
+  /// touching (muting) it.
   double tip_clearance_m = 0.002;
   /// Clearance of every finger's MCP, PIP and DIP joints (spheres of finger_radius_m) from
   /// the strings, fingerboard and neck; the MCP row stands for the palm's edge.
@@ -240,7 +241,7 @@ struct FrameSolution {
   PowellSummary wrist_summary;                  ///< the wrist's Powell solve (default if none)
   std::array<IkSummary, kFingerCount> ik{};     ///< per finger: its IK (active fingers)
   std::array<glm::dvec3, kFingerCount> pad_point{};  ///< violin frame, metres
-  int passive_optimised = 0;   ///< passive fingers that needed the collision optimisation
+  int passive_optimised = 0;   ///< fingers off the strings that needed the collision optimisation
   int evaluations = 0;         ///< evaluations of G and of the passive objectives
   bool feasible = true;
   int infeasible_finger = -1;  ///< 0..3 when infeasible: the finger that could not be placed
@@ -388,7 +389,8 @@ class FrameSolver {
   void StepPassive(const WristState& wrist, bool commit);
   // Collision violations that involve passive finger f: its own and against its neighbours.
   double PassiveCollision(int finger) const;
-  // Per-finger collision optimisation of passive finger f around its spring pose.
+  // Per-finger collision optimisation of finger f, off the strings, around passive_[f]: an
+  // idle finger's spring pose, or a flying finger's pose on its path.
   int OptimisePassive(int finger);
   FrameSolution Complete(const WristState& wrist, const PowellSummary& summary);
   // Moves `wrist` rigidly onto the constrained stops (WristRepair::reach_iterations) for
