@@ -453,6 +453,39 @@ double FlightParameterAt(double c, double k, double s) {
   return u;
 }
 
+// Point of segment `s` of finger `f` at `time_s`: SegmentPoint, but a finger off the string
+// while the hand shifts is carried along the strings (+x) with the hand (by the travel of
+// HandPositionAt). From the moment its pad leaves the string (its pull's start) its pull and
+// post-fly move by the travel since then; a pre-fly's path is that from `from` to `to` in
+// the frame of the hand's position at its end (its start and rise moved by the travel
+// during the flight), moved back by the travel still to come. Each starts where
+// SegmentPoint has it; a pre-fly lands exactly on `to`.
+glm::dvec3 CarriedPoint(const Timeline& timeline, int f, const FingerSegment& s, double time_s) {
+  const std::vector<FingerSegment>& list = timeline.segments[f];
+  const auto hand = [&](double t) { return timeline.HandPositionAt(t); };
+  if (s.state == FingerState::kPull || s.state == FingerState::kPostFly) {
+    double left_s = s.start_s;
+    const size_t i = static_cast<size_t>(&s - list.data());
+    if (s.state == FingerState::kPostFly && i > 0 && list[i - 1].state == FingerState::kPull &&
+        list[i - 1].end_s == s.start_s) {
+      left_s = list[i - 1].start_s;
+    }
+    glm::dvec3 point = SegmentPoint(s, time_s);
+    point.x += hand(time_s) - hand(left_s);
+    return point;
+  }
+  if (s.state != FingerState::kPreFly) return SegmentPoint(s, time_s);
+  const double lead = hand(s.start_s) - hand(s.end_s);
+  if (lead == 0.0) return SegmentPoint(s, time_s);
+  FingerSegment carried = s;
+  carried.from.x -= lead;
+  carried.via.x -= lead;
+  SetBulge(timeline.flight_arc_height_m, carried);
+  glm::dvec3 point = SegmentPoint(carried, time_s);
+  point.x += hand(time_s) - hand(s.end_s);
+  return point;
+}
+
 }  // namespace
 
 double PathLength(const FingerSegment& segment) {
@@ -545,6 +578,36 @@ Timeline BuildTimeline(const ViolinModel& violin, const HandModel& hand,
     }
   }
 
+  // A finger does not land where another is still down or lifting: on their string closer
+  // than kept_down_spacing_m per finger between them, or beyond it (their order across the
+  // hand crossed; a finger taking over another's stop). The one down leaves first, its pull
+  // and its post-fly (straight up, where the other comes down) ended as the other's push
+  // begins, its sound cut back within the notes' limit; past that the pull and the push are
+  // compressed in proportion.
+  for (size_t i = 0; i < contacts.size(); ++i) {
+    Contact& next = contacts[i];
+    for (size_t j = 0; j < i; ++j) {
+      Contact& down = contacts[j];
+      const double push_start_s = next.onset_s - next.push_time_s;
+      const double leave_s = down.pull_time_s + options.post_fly_time_s;
+      if (down.finger == next.finger || down.end_s + leave_s <= push_start_s ||
+          next.onset_s - down.last_onset_s < kSimultaneous_s ||
+          !(down.OnString(next.string) ||
+            (next.second_string >= 0 && down.OnString(next.second_string)))) {
+        continue;
+      }
+      const int between = next.finger - down.finger;
+      const double room_m = (between > 0 ? 1.0 : -1.0) * (next.x_m - down.x_m);
+      if (room_m >= std::abs(between) * options.kept_down_spacing_m) continue;
+      const double earliest_s = down.EarliestEnd(options.min_sound_fraction, next.onset_s);
+      down.end_s = std::min(down.end_s, std::max(push_start_s - leave_s, earliest_s));
+      const double needed_s = down.pull_time_s + next.push_time_s;
+      const double scale = std::min(1.0, (next.onset_s - down.end_s) / needed_s);
+      down.pull_time_s *= scale;
+      next.push_time_s *= scale;
+    }
+  }
+
   for (int f = 0; f < kFingerCount; ++f) {
     std::vector<FingerSegment>& out = timeline.segments[f];
     const auto& list = by_finger[f];
@@ -563,12 +626,13 @@ Timeline BuildTimeline(const ViolinModel& violin, const HandModel& hand,
         const double free_start_s = p.end_s + p.pull_time_s;
         const double post_end_s = free_start_s + options.post_fly_time_s;
         const glm::dvec3 post_end = lifted + options.post_fly_lift_m * p.normal;
-        // Where the idle finger rests: its post-fly end, carried along by the hand.
-        const auto rest = [&](double t) {
-          glm::dvec3 point = post_end;
-          point.x += timeline.HandPositionAt(t) - timeline.HandPositionAt(post_end_s);
+        // Where the idle finger rests: its post-fly end, carried along by the hand since its
+        // pad left the string (as TargetsAt carries the pull and post-fly).
+        const auto carried = [&](glm::dvec3 point, double t) {
+          point.x += timeline.HandPositionAt(t) - timeline.HandPositionAt(p.end_s);
           return point;
         };
+        const auto rest = [&](double t) { return carried(post_end, t); };
         const double idle_flight_s =
             FlightTime(Flight(violin, rest(push_start_s), c, options), top_speed);
         if (push_start_s - free_start_s >= options.post_fly_time_s + idle_flight_s) {
@@ -579,7 +643,8 @@ Timeline BuildTimeline(const ViolinModel& violin, const HandModel& hand,
           AppendFlightTo(timeline, c, post_end_s, rest, options, out);
         } else {
           // No time to rest: straight from the pull into the next flight.
-          AppendFlightTo(timeline, c, free_start_s, [&](double) { return lifted; }, options, out);
+          AppendFlightTo(timeline, c, free_start_s, [&](double t) { return carried(lifted, t); },
+                         options, out);
         }
       }
       out.push_back(Segment(FingerState::kPush, push_start_s, c.onset_s, above, c.pad, c));
@@ -637,7 +702,7 @@ FrameTargets Timeline::TargetsAt(double time_s) const {
     t.state[f] = s->state;
     t.pad_constrained[f] = s->state == FingerState::kPush || s->state == FingerState::kSound ||
                            s->state == FingerState::kPull;
-    t.target[f] = SegmentPoint(*s, time_s);
+    t.target[f] = CarriedPoint(*this, f, *s, time_s);
     t.string[f] = s->string;
     t.note[f] = s->note;
   }

@@ -230,8 +230,9 @@ TEST(Timeline, FingersStayDownBehindHigherFingersOnTheSameString) {
 
 TEST(Timeline, AFingerLiftsWhereTheNextOneHasNoRoomBesideIt) {
   // D#6 then E6 on the E string in sixth position, index then middle finger: the two stops
-  // lie 9.7 mm apart, less than two fingers side by side, so the index lifts as the middle
-  // lands. A semitone in first position (C#5 D5 on the A string, 14.6 mm) leaves it room.
+  // lie 9.7 mm apart, less than two fingers side by side, so the index lifts before the
+  // middle lands (its pull and post-fly over as the middle's push begins). A semitone in
+  // first position (C#5 D5 on the A string, 14.6 mm) leaves it room.
   const double e = kEighthAt72;
   const ViolinModel violin;
   const auto kept_until = [&](int string, int semitones, int position) {
@@ -242,13 +243,40 @@ TEST(Timeline, AFingerLiftsWhereTheNextOneHasNoRoomBesideIt) {
   };
   const double high_gap_m = StopDistance(violin, 12) - StopDistance(violin, 11);
   ASSERT_LT(high_gap_m, TimelineOptions().kept_down_spacing_m);
-  EXPECT_DOUBLE_EQ(kept_until(kStringE, 11, 6), 1 * e);
+  const TimelineOptions options;
+  EXPECT_NEAR(kept_until(kStringE, 11, 6),
+              e - options.push_time_s - options.push_time_s - options.post_fly_time_s, 1e-12);
   ASSERT_GT(StopDistance(violin, 5) - StopDistance(violin, 4),
             TimelineOptions().kept_down_spacing_m);
   EXPECT_DOUBLE_EQ(kept_until(kStringA, 4, 1), 3 * e);
   TimelineOptions crowded;
   crowded.kept_down_spacing_m = -1.0;
   EXPECT_THROW(crowded.Validate(), std::invalid_argument);
+}
+
+TEST(Timeline, AFingerTakingOverAStopLandsOnlyOnceTheOtherHasLeft) {
+  // C#4 on the G string, little finger, then the ring finger on the same stop (Mozart
+  // K. 155/i, bar 51): the little finger's pull and post-fly are over before the ring
+  // finger's push begins, within the little finger's minimum share of its note; where the
+  // note leaves less, the pull and the push are compressed so that they do not overlap.
+  const TimelineOptions options;
+  const Timeline timeline =
+      Build({Note(0.0, 0.6, kStringG, 6, 4), Note(0.6, 0.6, kStringG, 6, 3)}, options);
+  const FingerSegment* push = FindSegment(timeline, kRing, FingerState::kPush);
+  const FingerSegment* pull = FindSegment(timeline, kLittle, FingerState::kPull);
+  const FingerSegment* post = FindSegment(timeline, kLittle, FingerState::kPostFly);
+  ASSERT_TRUE(push && pull && post);
+  EXPECT_NEAR(post->end_s, push->start_s, 1e-12);
+  EXPECT_NEAR(pull->start_s, 0.6 - 2 * options.push_time_s - options.post_fly_time_s, 1e-12);
+  const double short_s = 0.05;
+  const Timeline fast = Build(
+      {Note(0.0, short_s, kStringG, 6, 4), Note(short_s, short_s, kStringG, 6, 3)}, options);
+  const FingerSegment* fast_push = FindSegment(fast, kRing, FingerState::kPush);
+  const FingerSegment* fast_pull = FindSegment(fast, kLittle, FingerState::kPull);
+  ASSERT_TRUE(fast_push && fast_pull);
+  EXPECT_NEAR(fast_pull->start_s, options.min_sound_fraction * short_s, 1e-12);
+  EXPECT_LE(fast_pull->end_s, fast_push->start_s + 1e-12);
+  EXPECT_NEAR(fast_push->end_s, short_s, 1e-12);
 }
 
 TEST(Timeline, OpenStringsKeepTheHandInPlace) {

@@ -161,7 +161,11 @@ struct Timeline {
   double flight_arc_height_m = 0.0;      ///< TimelineOptions': the bulge of every flight
   ViolinModel violin;                    ///< the instrument flights are routed around
 
-  /// Targets at `time_s`, a pure function of time.
+  /// Targets at `time_s`, a pure function of time: each segment's SegmentPoint, but that
+  /// a finger off the string while the hand shifts travels with the hand along the strings
+  /// (+x): its pull and post-fly from the moment its pad leaves the string, its pre-fly on a
+  /// path planned in the frame of the hand's position at the flight's end (so that it
+  /// still lands on its stop).
   FrameTargets TargetsAt(double time_s) const;
 
   /// Flights start from where the fingertip really is, which only the per-frame solve knows:
