@@ -578,9 +578,10 @@ Timeline BuildTimeline(const ViolinModel& violin, const HandModel& hand,
     }
   }
 
-  // A finger does not land where another is still down or lifting: on their string closer
-  // than kept_down_spacing_m per finger between them, or beyond it (their order across the
-  // hand crossed; a finger taking over another's stop). The one down leaves first, its pull
+  // A finger does not land where another is still down or lifting: closer to it than
+  // kept_down_spacing_m per finger between them, or on its string or the next beyond it
+  // along the strings (their order across the hand crossed; a finger taking over another's
+  // stop). The one down leaves first, its pull
   // and its post-fly (straight up, where the other comes down) ended as the other's push
   // begins, its sound cut back within the notes' limit; past that the pull and the push are
   // compressed in proportion.
@@ -591,14 +592,16 @@ Timeline BuildTimeline(const ViolinModel& violin, const HandModel& hand,
       const double push_start_s = next.onset_s - next.push_time_s;
       const double leave_s = down.pull_time_s + options.post_fly_time_s;
       if (down.finger == next.finger || down.end_s + leave_s <= push_start_s ||
-          next.onset_s - down.last_onset_s < kSimultaneous_s ||
-          !(down.OnString(next.string) ||
-            (next.second_string >= 0 && down.OnString(next.second_string)))) {
+          next.onset_s - down.last_onset_s < kSimultaneous_s) {
         continue;
       }
       const int between = next.finger - down.finger;
-      const double room_m = (between > 0 ? 1.0 : -1.0) * (next.x_m - down.x_m);
-      if (room_m >= std::abs(between) * options.kept_down_spacing_m) continue;
+      const bool neighbouring = std::abs(next.string - down.string) <= 1;
+      const bool crossed = neighbouring && (between > 0 ? 1.0 : -1.0) * (next.x_m - down.x_m) < 0.0;
+      if (!crossed &&
+          glm::length(next.pad - down.pad) >= std::abs(between) * options.kept_down_spacing_m) {
+        continue;
+      }
       const double earliest_s = down.EarliestEnd(options.min_sound_fraction, next.onset_s);
       down.end_s = std::min(down.end_s, std::max(push_start_s - leave_s, earliest_s));
       const double needed_s = down.pull_time_s + next.push_time_s;

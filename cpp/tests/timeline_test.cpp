@@ -254,7 +254,7 @@ TEST(Timeline, AFingerLiftsWhereTheNextOneHasNoRoomBesideIt) {
   EXPECT_THROW(crowded.Validate(), std::invalid_argument);
 }
 
-TEST(Timeline, AFingerTakingOverAStopLandsOnlyOnceTheOtherHasLeft) {
+TEST(Timeline, AFingerLandsBesideAnotherOnlyOnceThatHasLeft) {
   // C#4 on the G string, little finger, then the ring finger on the same stop (Mozart
   // K. 155/i, bar 51): the little finger's pull and post-fly are over before the ring
   // finger's push begins, within the little finger's minimum share of its note; where the
@@ -277,6 +277,17 @@ TEST(Timeline, AFingerTakingOverAStopLandsOnlyOnceTheOtherHasLeft) {
   EXPECT_NEAR(fast_pull->start_s, options.min_sound_fraction * short_s, 1e-12);
   EXPECT_LE(fast_pull->end_s, fast_push->start_s + 1e-12);
   EXPECT_NEAR(fast_push->end_s, short_s, 1e-12);
+  // A5 on the E string, little finger, then D5 on the A string, ring finger, at the same
+  // distance from the nut: the ring would land 7 mm from the little, beside it across the
+  // strings. The little leaves first there too; a ring finger landing a string further
+  // (G4 on the D string, 14 mm away) leaves it down.
+  const auto little_leaves = [&](int string) {
+    const Timeline t = Build({Note(0.0, 0.6, kStringE, 5, 4), Note(0.6, 0.6, string, 5, 3)});
+    return FindSegment(t, kLittle, FingerState::kPull)->start_s;
+  };
+  EXPECT_NEAR(little_leaves(kStringA), 0.6 - 2 * options.push_time_s - options.post_fly_time_s,
+              1e-12);
+  EXPECT_DOUBLE_EQ(little_leaves(kStringD), 0.6);
 }
 
 TEST(Timeline, OpenStringsKeepTheHandInPlace) {
