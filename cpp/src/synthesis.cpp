@@ -82,11 +82,10 @@ glm::dvec3 NearestNeckPoint(const ViolinModel& violin, double x_lo, double x_hi,
 }
 
 // Whether every pad that must be on the string is within `tolerance_m` of its target.
-bool StopsReached(const FrameTargets& targets, const FrameSolution& solution,
+bool StopsReached(const FrameTargets& targets, const std::array<glm::dvec3, kFingerCount>& pads,
                   double tolerance_m) {
   for (int f = 0; f < kFingerCount; ++f) {
-    if (targets.pad_constrained[f] &&
-        glm::length(solution.pad_point[f] - targets.target[f]) > tolerance_m) {
+    if (targets.pad_constrained[f] && glm::length(pads[f] - targets.target[f]) > tolerance_m) {
       return false;
     }
   }
@@ -293,12 +292,14 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
   // last one than the top speeds allow, the hand sets off in time instead: the frames before
   // it are solved again with the wrist on its way there, a little below the top speeds.
   // Kept only if it makes the fastest step of those frames slower and leaves every frame as
-  // feasible as it was.
+  // feasible as it was, with every stop it reached (an infeasible frame may have reached its
+  // stops, a finger in the air touching another).
   const auto approach = [&](int n, int lengthen, FrameSolution& solution,
                             WristSource& source) -> bool {
     // Nothing to set off for unless the stops are reached there (a finger in the air may
     // still touch another: the frame before may avoid that no better).
-    if (!StopsReached(frame_targets[n], solution, options.wrist.feasible_residual_m)) return false;
+    const double on_stop_m = options.wrist.feasible_residual_m;
+    if (!StopsReached(frame_targets[n], solution.pad_point, on_stop_m)) return false;
     const WristState to = solution.pose.wrist;
     const double jump = overspeed(p.poses[n - 1].wrist, to);
     if (jump <= 1.0) return false;
@@ -337,6 +338,8 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
       anchor.wrist.position = start.position + u * (to.position - start.position);
       anchor.wrist.orientation = glm::slerp(start.orientation, to.orientation, u);
       const bool was_feasible = j < n ? p.feasible[j] != 0 : solution.feasible;
+      const bool reached = j == n || StopsReached(frame_targets[j], p.fingertip_positions[j],
+                                                  on_stop_m);
       redone.push_back(
           solver.SolveWithWrist(frame_targets[j], before, dt, anchor.wrist, on_the_way));
       // (NN mode optimises no frame on the way: one its reach steps leave infeasible ends
@@ -344,7 +347,10 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
       if (!redone.back().feasible && !networks) {
         redone.back() = solver.Solve(frame_targets[j], anchor, dt);
       }
-      if (was_feasible && !redone.back().feasible) return drop();
+      if ((was_feasible && !redone.back().feasible) ||
+          (reached && !StopsReached(frame_targets[j], redone.back().pad_point, on_stop_m))) {
+        return drop();
+      }
       worst_after = std::max(worst_after, overspeed(before.wrist, redone.back().pose.wrist));
       // Longer approaches are tried too (below), so each must get within the top speeds.
       if (worst_after >= worst_before || worst_after > 1.0) return drop();
