@@ -1,7 +1,8 @@
 """violinhand.animate() end to end (score -> fingering -> motion -> Performance [-> USD]) and the
-physical checks of the motion on the paper's two pieces and on a real part: the first 16 bars
-of the first violin of Mozart's quartet K. 155 from music21's corpus. Every check uses the
-instrument's and the hand's own geometry through the bindings, not the motion code."""
+physical checks of the motion on the paper's two pieces and on a real part: the first violin of
+Mozart's quartet K. 155, first movement, from music21's corpus (bars 1-16 at every frame rate,
+the whole part, 285 s of music, at 60 fps). Every check uses the instrument's and the hand's own
+geometry through the bindings, not the motion code."""
 
 from __future__ import annotations
 
@@ -29,11 +30,18 @@ PHALANX_BONE_RADIUS_M = 0.0035
 FRAME_RATES = (60.0, 30.0, 20.0, 12.0, 10.0)
 
 
+def mozart_k155(measures: tuple[int, int] | None = None) -> violinhand.Score:
+    """The first violin of Mozart K. 155/i, or the bars `measures` (first, last) of it."""
+    movement = corpus.parse("mozart/k155/movement1")
+    if measures is not None:
+        movement = movement.measures(*measures)
+    return violinhand.load_score(movement, part="violin i")
+
+
 @pytest.fixture(scope="module", params=["paper piece 1", "paper piece 2", "mozart k155"])
 def piece(request: pytest.FixtureRequest) -> violinhand.Score:
     if request.param == "mozart k155":
-        excerpt = corpus.parse("mozart/k155/movement1").measures(1, 16)
-        return violinhand.load_score(excerpt, part="violin i")
+        return mozart_k155((1, 16))
     name = {"paper piece 1": "g_major_broken_octaves", "paper piece 2": "g_major_broken_thirds"}
     return violinhand.load_score(EXAMPLES / f"{name[request.param]}.musicxml")
 
@@ -251,6 +259,32 @@ def test_the_bow_reverses_exactly_at_bow_changes_and_stays_on_its_hair(
     piece: violinhand.Score, performance: violinhand.Performance
 ) -> None:
     check_bow(piece, performance)
+
+
+@pytest.fixture(scope="module")
+def whole_part() -> violinhand.Score:
+    return mozart_k155()
+
+
+@pytest.fixture(scope="module", params=MODES)
+def whole_part_performance(
+    whole_part: violinhand.Score, request: pytest.FixtureRequest
+) -> violinhand.Performance:
+    """The whole K. 155/i part (some 17,000 frames, its shifts up to fifth position, double and
+    triple stops, ornaments) in each mode at 60 fps."""
+    return violinhand.animate(whole_part, fps=60.0, mode=request.param, progress=False)
+
+
+def test_the_whole_quartet_part_is_played_physically(
+    whole_part: violinhand.Score, whole_part_performance: violinhand.Performance
+) -> None:
+    p = whole_part_performance
+    check_pads_on_their_stops(p)
+    check_joints_and_passive_fingertips(p)
+    check_bones_apart(p)
+    check_wrist_speed(p)
+    check_wrist_turn_rate(p)
+    check_bow(whole_part, p)
 
 
 @pytest.mark.parametrize("mode", MODES)
