@@ -557,7 +557,8 @@ double FingeringGraph::PairStretch(const Candidate& a, const Candidate& b) const
 }
 
 inline double FingeringGraph::CrossingCost(const Edge& edge, int string_a, int string_b) const {
-  return edge.chord ? 0.0 : crossing_by_strings_[std::abs(string_b - string_a)] * edge.crossing_factor;
+  if (edge.chord) return 0.0;
+  return crossing_by_strings_[std::abs(string_b - string_a)] * edge.crossing_factor;
 }
 
 inline double FingeringGraph::Transition(const Edge& edge, const Candidate& a,

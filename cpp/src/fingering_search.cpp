@@ -284,7 +284,9 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
     }
     int goal = -1;
     int most_candidates = 0;
-    for (int k = 0; k < n; ++k) most_candidates = std::max(most_candidates, graph.candidate_count(k));
+    for (int k = 0; k < n; ++k) {
+      most_candidates = std::max(most_candidates, graph.candidate_count(k));
+    }
     std::vector<double> step(most_candidates);
     while (!queue.Empty()) {
       s.peak_queue = std::max<int64_t>(s.peak_queue, static_cast<int64_t>(queue.size()));
@@ -349,8 +351,9 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
     const std::vector<int> path = PathFromForward(graph, offsets, parent, goal - offsets[n - 1]);
     Fingering result = FingeringOfPath(graph, path);
     // Per node: cost, parent, queue slot; per note its offset; per run its bound; the queue.
+    const size_t bounds = no_gain_on_string.size() + no_gain_on_run.size();
     s.peak_memory_bytes = static_cast<int64_t>(offsets.size() * sizeof(int) +
-                                               (no_gain_on_string.size() + no_gain_on_run.size()) * sizeof(double) +
+                                               bounds * sizeof(double) +
                                                g.size() * (sizeof(double) + sizeof(int) * 2) +
                                                s.peak_queue * sizeof(NodeQueue::Entry));
     s.status = FingeringStatus::kOptimal;
