@@ -8,7 +8,9 @@ each kind of network in the weights (the paper's set and the single network):
 - wrist position error (mm) and orientation error (degrees, the angle between the two
   orientations) of the networks' wrist against the optimisation mode's wrist in that frame,
   and against the training-mode optimiser on that frame's targets alone (what the networks
-  learn: the optimisation mode's wrist also depends on where the frames before left it);
+  learn: the optimisation mode's wrist also depends on where the frames before left it),
+  made as the labels were: from four starts, then relabelled by the weights' labellers
+  (training.load_labellers), and also from the four starts alone;
 - the share of frames in which IK from the frame before reaches every stop (within 0.5 mm)
   at the networks' wrist, before any repair, and after NN mode's reach steps (no polish);
 - G of the optimisation mode at the networks' wrist and at the optimised one;
@@ -83,18 +85,25 @@ def timed(
     return performance, time.process_time() - start
 
 
-def compare(
-    networks: _core.WristNetworks, performance: violinhand.Performance
-) -> dict[str, np.ndarray]:
+def notes_of(performance: violinhand.Performance) -> dict[str, np.ndarray]:
+    """The notes as played (the performance's final fingering), as the C++ reads them."""
     n = performance.notes
     notes = {
         name: getattr(n, name)
         for name in ("onset_s", "duration_s", "pitch", "string", "finger", "position")
     }
     notes["hand_frame"] = n.hand_frame
+    return notes
+
+
+def compare(
+    networks: _core.WristNetworks,
+    performance: violinhand.Performance,
+    labellers: list[_core.WristNetworks],
+) -> dict[str, np.ndarray]:
     return _core.compare_network_wrists(
         networks,
-        notes,
+        notes_of(performance),
         performance.wrist_position,
         performance.wrist_orientation,
         performance.finger_angles,
@@ -103,15 +112,16 @@ def compare(
         violinhand.Hand.adult(),
         violinhand.Violin(),
         violinhand.WristExampleOptions(),
+        labellers,
     )
 
 
 def summarise(rows: list[dict[str, np.ndarray]], runs: list[dict[str, float]]) -> dict[str, Any]:
     c = {key: np.concatenate([r[key] for r in rows]) for key in rows[0]}
     position, orientation = errors(c["predicted"], c["optimised"])
-    position_t, orientation_t = errors(
-        c["predicted"][c["training_feasible"]], c["training"][c["training_feasible"]]
-    )
+    feasible = c["training_feasible"]
+    position_t, orientation_t = errors(c["predicted"][feasible], c["relabelled"][feasible])
+    position_4, orientation_4 = errors(c["predicted"][feasible], c["training"][feasible])
     music = sum(r["music_s"] for r in runs)
     return {
         "frames": int(len(position)),
@@ -121,6 +131,14 @@ def summarise(rows: list[dict[str, np.ndarray]], runs: list[dict[str, float]]) -
         "orientation_vs_training_deg": [
             float(orientation_t.mean()),
             float(np.percentile(orientation_t, 95)),
+        ],
+        "position_vs_four_starts_mm": [
+            float(position_4.mean()),
+            float(np.percentile(position_4, 95)),
+        ],
+        "orientation_vs_four_starts_deg": [
+            float(orientation_4.mean()),
+            float(np.percentile(orientation_4, 95)),
         ],
         "reaches_share": float(c["reaches"].mean()),
         "reaches_after_steps_share": float(c["reaches_after_steps"].mean()),
@@ -146,6 +164,7 @@ def main() -> None:
     kinds = {
         kind: training.load_wrist_networks(args.weights, kind) for kind in training.NETWORK_KINDS
     }
+    labellers = training.load_labellers(args.weights)
     rows: dict[str, list] = {kind: [] for kind in kinds}
     runs: dict[str, list] = {kind: [] for kind in (*kinds, "optimize")}
     polished = violinhand.WRIST_SOURCES.index("polished")
@@ -165,7 +184,7 @@ def main() -> None:
             }
         )
         for kind, networks in kinds.items():
-            rows[kind].append(compare(networks, optimised))
+            rows[kind].append(compare(networks, optimised, labellers))
             nn, cpu_s = timed(score, args.fps, "nn", networks)
             runs[kind].append(
                 {
@@ -179,7 +198,12 @@ def main() -> None:
             )
         print(f"{label}: {len(score)} notes, {music_s:.1f} s of music", flush=True)
 
-    report: dict[str, Any] = {"fps": args.fps, "pieces": [p[0] for p in PIECES], "kinds": {}}
+    report: dict[str, Any] = {
+        "fps": args.fps,
+        "pieces": [p[0] for p in PIECES],
+        "labellers": len(labellers),
+        "kinds": {},
+    }
     for kind, networks in kinds.items():
         report["kinds"][kind] = {
             "weights": networks.parameter_count,
@@ -212,6 +236,14 @@ def main() -> None:
         (
             "orientation error vs training-mode optimiser, mean / p95",
             lambda k: "{:.1f} / {:.1f} deg".format(*k["orientation_vs_training_deg"]),
+        ),
+        (
+            "position error vs training-mode optimiser, 4 starts alone, mean / p95",
+            lambda k: "{:.1f} / {:.1f} mm".format(*k["position_vs_four_starts_mm"]),
+        ),
+        (
+            "orientation error vs training-mode optimiser, 4 starts alone, mean / p95",
+            lambda k: "{:.1f} / {:.1f} deg".format(*k["orientation_vs_four_starts_deg"]),
         ),
         (
             "IK reaches every stop at the networks' wrist",

@@ -1168,6 +1168,9 @@ NETWORK_CALLS: dict[str, Callable[..., Any]] = {
     "WristExampleSet.from_arrays": lambda **changes: _core.WristExampleSet.from_arrays(
         {**EXAMPLE_ARRAYS, **changes}
     ),
+    "solve_training_frames": lambda **changes: _core.solve_training_frames(
+        {**EXAMPLE_ARRAYS, **changes}, [0], HAND, violinhand.Violin(), _core.WristExampleOptions()
+    ),
 }
 BAD_FLAGS = {
     "text": "down",
@@ -1203,6 +1206,33 @@ def test_network_targets_of_a_wrong_dtype_are_refused_by_name(name: str, kind: s
         NETWORK_CALLS[name](targets=_bad_dtypes(ONE_STOP)[kind])
 
 
+# One fingered note as the network comparison reads it: the middle finger's C#5 on A.
+ONE_NOTE = {
+    "onset_s": np.array([0.0]),
+    "duration_s": np.array([0.5]),
+    "pitch": np.array([73]),
+    "string": np.array([2]),
+    "finger": np.array([2]),
+    "position": np.array([1]),
+    "hand_frame": np.array([-1]),
+}
+
+
+def test_training_frames_need_one_seed_index_each_and_a_frame_rate() -> None:
+    options = _core.WristExampleOptions()
+    for seeds in ([], [0, 1], [-1], [[0]]):
+        with pytest.raises(ValueError, match="seed_indices"):
+            _core.solve_training_frames(EXAMPLE_ARRAYS, seeds, HAND, violinhand.Violin(), options)
+    notes = ONE_NOTE
+    for fps in (0.0, -60.0, np.nan):
+        with pytest.raises(ValueError, match="fps"):
+            _core.constrained_frame_targets(notes, 10, fps, HAND, violinhand.Violin())
+    with pytest.raises(ValueError, match="frame_count"):
+        _core.constrained_frame_targets(notes, -1, 60.0, HAND, violinhand.Violin())
+    frames = _core.constrained_frame_targets(notes, 30, 60.0, HAND, violinhand.Violin())
+    assert len(frames["frame"]) >= 1 and frames["targets"].shape == (len(frames["frame"]), 4, 3)
+
+
 @pytest.mark.parametrize(
     ("key", "value"),
     [
@@ -1232,15 +1262,7 @@ def test_example_arrays_are_checked_by_key(key: str, value: Any) -> None:
     ],
 )
 def test_network_comparison_poses_are_checked_by_name(argument: str, value: Any) -> None:
-    notes = {
-        "onset_s": np.array([0.0]),
-        "duration_s": np.array([0.5]),
-        "pitch": np.array([73]),
-        "string": np.array([2]),
-        "finger": np.array([2]),
-        "position": np.array([1]),
-        "hand_frame": np.array([-1]),
-    }
+    notes = ONE_NOTE
     poses = {
         "wrist_position": np.zeros((1, 3)),
         "wrist_orientation": np.tile(IDENTITY, (1, 1)),

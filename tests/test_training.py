@@ -132,6 +132,37 @@ def test_training_learns_and_writes_the_networks_and_the_loss_curve(
         training.train(examples=examples, output=tmp_path / "w.txt", **SMALL)
 
 
+def test_relabelling_lowers_no_label_and_the_labellers_ship_in_the_file(
+    examples: _core.WristExampleSet, tmp_path
+) -> None:
+    output = tmp_path / "w.npz"
+    result = training.train(
+        seed=2, examples=examples, output=output, kinds=("paper_set",), relabel_rounds=2, **SMALL
+    )
+    sampled, final = result.sampled_examples.arrays, result.example_set.arrays
+    for key in ("targets", "constrained", "hand_position_x_m"):
+        np.testing.assert_array_equal(final[key], sampled[key], err_msg=key)
+    assert np.all(final["g"] <= sampled["g"])
+    changed = np.any(final["wrist"] != sampled["wrist"], axis=1)
+    assert np.all(final["g"][changed] < sampled["g"][changed])
+    assert len(result.relabelled) == 2 and changed.sum() <= sum(result.relabelled)
+    labellers = training.load_labellers(output)
+    assert len(labellers) == 2
+    for loaded, trained in zip(labellers, result.labellers, strict=True):
+        np.testing.assert_array_equal(
+            loaded.predict(final["targets"], final["constrained"]),
+            trained.predict(final["targets"], final["constrained"]),
+        )
+    plain = tmp_path / "plain.npz"
+    unrelabelled = training.train(
+        seed=2, examples=examples, output=plain, kinds=("paper_set",), relabel_rounds=0, **SMALL
+    )
+    assert training.load_labellers(plain) == [] and unrelabelled.relabelled == []
+    np.testing.assert_array_equal(unrelabelled.example_set.arrays["wrist"], sampled["wrist"])
+    with pytest.raises(ValueError, match="relabel_rounds"):
+        training.train(examples=examples, relabel_rounds=-1, **SMALL)
+
+
 def test_the_cli_trains_and_reports(tmp_path, capsys) -> None:
     output = tmp_path / "weights.npz"
     status = cli.main(

@@ -3,6 +3,7 @@
 #include <pybind11/functional.h>
 #include <pybind11/stl.h>
 
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -75,32 +76,33 @@ std::function<void(int, int)> WithGil(const std::function<void(int, int)>& progr
   };
 }
 
-// The examples as arrays, shared by every accessor.
-py::dict ExampleArrays(const WristExampleSet& set) {
-  const py::ssize_t n = static_cast<py::ssize_t>(set.examples.size());
-  DoubleArray targets({n, static_cast<py::ssize_t>(kFingerCount), py::ssize_t{3}});
-  BoolArray constrained({n, static_cast<py::ssize_t>(kFingerCount)});
-  IntArray strings({n, static_cast<py::ssize_t>(kFingerCount)});
-  IntArray states({n, static_cast<py::ssize_t>(kFingerCount)});
+// Frames of targets as arrays: targets (N, 4, 3), constrained (N, 4), string (N, 4),
+// state (N, 4), hand_position_x_m (N,), open_string_sounding (N, 4).
+py::dict FrameArrays(const std::vector<FrameTargets>& frames) {
+  const py::ssize_t n = static_cast<py::ssize_t>(frames.size());
+  const py::ssize_t four = kFingerCount;
+  DoubleArray targets({n, four, py::ssize_t{3}});
+  BoolArray constrained({n, four}), open({n, static_cast<py::ssize_t>(kStringCount)});
+  IntArray strings({n, four});
+  IntArray states({n, four});
   DoubleArray hand_x({n});
-  DoubleArray wrist({n, static_cast<py::ssize_t>(kWristParameterCount)});
-  DoubleArray g({n});
   auto t = targets.mutable_unchecked<3>();
   auto c = constrained.mutable_unchecked<2>();
+  auto o = open.mutable_unchecked<2>();
   auto s = strings.mutable_unchecked<2>();
   auto st = states.mutable_unchecked<2>();
-  auto w = wrist.mutable_unchecked<2>();
   for (py::ssize_t k = 0; k < n; ++k) {
-    const WristExample& e = set.examples[k];
+    const FrameTargets& frame = frames[k];
     for (int f = 0; f < kFingerCount; ++f) {
-      for (int i = 0; i < 3; ++i) t(k, f, i) = e.targets.target[f][i];
-      c(k, f) = e.targets.pad_constrained[f];
-      s(k, f) = e.targets.string[f];
-      st(k, f) = static_cast<int>(e.targets.state[f]);
+      for (int i = 0; i < 3; ++i) t(k, f, i) = frame.target[f][i];
+      c(k, f) = frame.pad_constrained[f];
+      s(k, f) = frame.string[f];
+      st(k, f) = static_cast<int>(frame.state[f]);
     }
-    for (int i = 0; i < kWristParameterCount; ++i) w(k, i) = e.wrist[i];
-    hand_x.mutable_at(k) = e.targets.hand_position_x_m;
-    g.mutable_at(k) = e.g;
+    for (int string = 0; string < kStringCount; ++string) {
+      o(k, string) = frame.open_string_sounding[string];
+    }
+    hand_x.mutable_at(k) = frame.hand_position_x_m;
   }
   py::dict d;
   d["targets"] = targets;
@@ -108,6 +110,59 @@ py::dict ExampleArrays(const WristExampleSet& set) {
   d["string"] = strings;
   d["state"] = states;
   d["hand_position_x_m"] = hand_x;
+  d["open_string_sounding"] = open;
+  return d;
+}
+
+// The inverse of FrameArrays; open_string_sounding may be left out (no string sounds open).
+std::vector<FrameTargets> FramesFromArrays(const py::dict& arrays, const char* name) {
+  const DoubleArray targets =
+      DictDoubles(arrays, name, "targets", {-1, kFingerCount, 3}, "(N, 4, 3)");
+  const py::ssize_t n = targets.shape(0);
+  const IntArray constrained = DictFlags(arrays, name, "constrained", {n, kFingerCount}, "(N, 4)");
+  std::vector<FrameTargets> frames = ToFrames(targets, constrained);
+  const IntArray strings = DictInts(arrays, name, "string", {n, kFingerCount}, "(N, 4)");
+  const IntArray states = DictInts(arrays, name, "state", {n, kFingerCount}, "(N, 4)");
+  const DoubleArray hand_x = DictDoubles(arrays, name, "hand_position_x_m", {n}, "(N,)");
+  for (py::ssize_t k = 0; k < n; ++k) {
+    FrameTargets& frame = frames[k];
+    for (int f = 0; f < kFingerCount; ++f) {
+      const int state = states.at(k, f);
+      if (state < 0 || state >= kFingerStateCount) {
+        throw std::invalid_argument("state must be 0..5, got " + std::to_string(state));
+      }
+      frame.state[f] = static_cast<FingerState>(state);
+      frame.string[f] = strings.at(k, f);
+    }
+    frame.hand_position_x_m = hand_x.at(k);
+  }
+  if (arrays.contains("open_string_sounding")) {
+    const IntArray open =
+        DictFlags(arrays, name, "open_string_sounding", {n, kStringCount}, "(N, 4)");
+    for (py::ssize_t k = 0; k < n; ++k) {
+      for (int string = 0; string < kStringCount; ++string) {
+        frames[k].open_string_sounding[string] = open.at(k, string) == 1;
+      }
+    }
+  }
+  return frames;
+}
+
+// The examples as arrays, shared by every accessor: their frames' (FrameArrays), wrist
+// (N, 6) and g (N,).
+py::dict ExampleArrays(const WristExampleSet& set) {
+  std::vector<FrameTargets> frames;
+  const py::ssize_t n = static_cast<py::ssize_t>(set.examples.size());
+  DoubleArray wrist({n, static_cast<py::ssize_t>(kWristParameterCount)});
+  DoubleArray g({n});
+  auto w = wrist.mutable_unchecked<2>();
+  for (py::ssize_t k = 0; k < n; ++k) {
+    const WristExample& e = set.examples[k];
+    frames.push_back(e.targets);
+    for (int i = 0; i < kWristParameterCount; ++i) w(k, i) = e.wrist[i];
+    g.mutable_at(k) = e.g;
+  }
+  py::dict d = FrameArrays(frames);
   d["wrist"] = wrist;
   d["g"] = g;
   return d;
@@ -115,15 +170,8 @@ py::dict ExampleArrays(const WristExampleSet& set) {
 
 // The inverse of ExampleArrays (the counts of sampled and infeasible frames are not kept).
 WristExampleSet ExamplesFromArrays(const py::dict& arrays) {
-  const DoubleArray targets =
-      DictDoubles(arrays, "arrays", "targets", {-1, kFingerCount, 3}, "(N, 4, 3)");
-  const py::ssize_t n = targets.shape(0);
-  const IntArray constrained =
-      DictFlags(arrays, "arrays", "constrained", {n, kFingerCount}, "(N, 4)");
-  std::vector<FrameTargets> frames = ToFrames(targets, constrained);
-  const IntArray strings = DictInts(arrays, "arrays", "string", {n, kFingerCount}, "(N, 4)");
-  const IntArray states = DictInts(arrays, "arrays", "state", {n, kFingerCount}, "(N, 4)");
-  const DoubleArray hand_x = DictDoubles(arrays, "arrays", "hand_position_x_m", {n}, "(N,)");
+  const std::vector<FrameTargets> frames = FramesFromArrays(arrays, "arrays");
+  const py::ssize_t n = static_cast<py::ssize_t>(frames.size());
   const DoubleArray wrist =
       DictDoubles(arrays, "arrays", "wrist", {n, kWristParameterCount}, "(N, 6)");
   const DoubleArray g = DictDoubles(arrays, "arrays", "g", {n}, "(N,)");
@@ -132,15 +180,6 @@ WristExampleSet ExamplesFromArrays(const py::dict& arrays) {
   for (py::ssize_t k = 0; k < n; ++k) {
     WristExample& e = set.examples[k];
     e.targets = frames[k];
-    for (int f = 0; f < kFingerCount; ++f) {
-      const int state = states.at(k, f);
-      if (state < 0 || state >= kFingerStateCount) {
-        throw std::invalid_argument("state must be 0..5, got " + std::to_string(state));
-      }
-      e.targets.state[f] = static_cast<FingerState>(state);
-      e.targets.string[f] = strings.at(k, f);
-    }
-    e.targets.hand_position_x_m = hand_x.at(k);
     for (int i = 0; i < kWristParameterCount; ++i) e.wrist[i] = wrist.at(k, i);
     e.g = g.at(k);
   }
@@ -242,7 +281,7 @@ py::dict ComparisonArrays(const std::vector<NetworkWristComparison>& rows) {
   const py::ssize_t n = static_cast<py::ssize_t>(rows.size());
   const py::ssize_t six = kWristParameterCount, terms = kGTermCount;
   IntArray frame({n}), member({n});
-  DoubleArray optimised({n, six}), training({n, six}), predicted({n, six});
+  DoubleArray optimised({n, six}), training({n, six}), relabelled({n, six}), predicted({n, six});
   BoolArray training_feasible({n}), reaches({n}), feasible({n}), reaches_after_steps({n});
   DoubleArray g_optimised({n}), g_predicted({n}), terms_optimised({n, terms}),
       terms_predicted({n, terms});
@@ -253,6 +292,7 @@ py::dict ComparisonArrays(const std::vector<NetworkWristComparison>& rows) {
     for (int i = 0; i < kWristParameterCount; ++i) {
       optimised.mutable_at(k, i) = c.optimised[i];
       training.mutable_at(k, i) = c.training[i];
+      relabelled.mutable_at(k, i) = c.relabelled[i];
       predicted.mutable_at(k, i) = c.predicted[i];
     }
     training_feasible.mutable_at(k) = c.training_feasible;
@@ -271,6 +311,7 @@ py::dict ComparisonArrays(const std::vector<NetworkWristComparison>& rows) {
   d["member"] = member;
   d["optimised"] = optimised;
   d["training"] = training;
+  d["relabelled"] = relabelled;
   d["predicted"] = predicted;
   d["training_feasible"] = training_feasible;
   d["reaches"] = reaches;
@@ -389,6 +430,12 @@ void BindWristNetworks(py::module_& m) {
       .def_readwrite("start_position_m", &WristExampleOptions::start_position_m)
       .def_readwrite("start_rotation_rad", &WristExampleOptions::start_rotation_rad)
       .def_readwrite("threads", &WristExampleOptions::threads)
+      .def_readwrite("wrist", &WristExampleOptions::wrist,
+                     "The training-mode G's WristOptions (training_wrist_options of the "
+                     "defaults).")
+      .def_static("training_wrist_options", &WristExampleOptions::TrainingWristOptions,
+                  py::arg("base"),
+                  "`base` without the wrist-shift term and with the rest term at weight 1.")
       .def("validate", &WristExampleOptions::Validate,
            "Raise ValueError naming the first bad setting.");
 
@@ -420,16 +467,39 @@ void BindWristNetworks(py::module_& m) {
       "progress(done, total) is called now and then. Deterministic given options.seed.");
 
   m.def(
+      "relabel_wrist_examples",
+      [](const WristExampleSet& examples, const WristNetworks& labeller, const HandModel& hand,
+         const ViolinModel& violin, const WristExampleOptions& options,
+         const std::function<void(int, int)>& progress) {
+        WristExampleSet relabelled = examples;
+        const auto callback = WithGil(progress);
+        int changed = 0;
+        {
+          py::gil_scoped_release release;
+          changed = RelabelWristExamples(hand, violin, options, labeller, relabelled.examples,
+                                         &relabelled.evaluations, callback);
+        }
+        return py::make_tuple(relabelled, changed);
+      },
+      py::arg("examples"), py::arg("labeller"), py::arg("hand"), py::arg("violin"),
+      py::arg("options"), py::arg("progress") = nullptr,
+      "The examples relabelled (continuation): each solved in training mode again from the "
+      "labeller's prediction, one start, and replaced where that is feasible and of lower G. "
+      "Returns (the new WristExampleSet, how many were replaced); evaluations adds theirs.");
+
+  m.def(
       "train_wrist_networks",
       [](WristNetworks& networks, const WristExampleSet& examples, int epochs,
          double validation_share, int validation_patience, int threads, std::uint64_t seed,
-         const std::string& recipe, const std::function<void(int, int)>& progress) {
+         const std::string& recipe, const std::optional<double>& learning_rate_decay,
+         const std::function<void(int, int)>& progress) {
         WristTrainOptions options =
             recipe == "adam" ? WristTrainOptions::SingleNetworkTrainOptions() : WristTrainOptions();
         if (recipe != "adam" && recipe != "paper") {
           throw std::invalid_argument("recipe must be 'paper' or 'adam', got '" + recipe + "'");
         }
         options.train.max_epochs = epochs;
+        if (learning_rate_decay) options.train.learning_rate_decay = *learning_rate_decay;
         options.train.seed = seed;
         options.train.validation_patience = validation_patience;
         options.validation_share = validation_share;
@@ -445,10 +515,89 @@ void BindWristNetworks(py::module_& m) {
       py::arg("networks"), py::arg("examples"), py::kw_only(), py::arg("epochs"),
       py::arg("validation_share") = WristTrainOptions().validation_share,
       py::arg("validation_patience") = 0, py::arg("threads") = 1, py::arg("seed") = 0,
-      py::arg("recipe") = "paper", py::arg("progress") = nullptr,
+      py::arg("recipe") = "paper", py::arg("learning_rate_decay") = py::none(),
+      py::arg("progress") = nullptr,
       "Train each network on its share of the examples: recipe 'paper' (online SGD, "
-      "learning rate 0.04) or 'adam' (Adam 1e-3, batches of 32). Returns a dict per network "
+      "learning rate 0.04) or 'adam' (Adam 1e-3, batches of 32), the recipe's step-size decay "
+      "per epoch unless learning_rate_decay is given. Returns a dict per network "
       "(names, examples, cost curves, status).");
+
+  m.def(
+      "constrained_frame_targets",
+      [](const py::dict& notes, int frame_count, double fps, const HandModel& hand,
+         const ViolinModel& violin) {
+        const std::vector<FingeredNote> fingered = ToNotes(notes);
+        ConstrainedFrames frames;
+        {
+          py::gil_scoped_release release;
+          frames = FramesWithConstrainedFinger(hand, violin, fingered, frame_count, fps,
+                                               TimelineOptions());
+        }
+        py::dict d = FrameArrays(frames.targets);
+        d["frame"] = py::array_t<int>(static_cast<py::ssize_t>(frames.frames.size()),
+                                      frames.frames.data());
+        return d;
+      },
+      py::arg("notes"), py::arg("frame_count"), py::arg("fps"), py::arg("hand"),
+      py::arg("violin"),
+      "The frames with a constrained finger of a performance (its notes dict, frame_count "
+      "frames at fps), the frames compare_network_wrists compares: a dict of M frames' "
+      "targets as WristExampleSet.arrays has them (targets (M, 4, 3) m, constrained, string, "
+      "state, hand_position_x_m (M,) the timeline's, open_string_sounding (M, 4)) and frame "
+      "(M,), their indices.");
+
+  m.def(
+      "solve_training_frames",
+      [](const py::dict& frames, const IntArg& seed_indices, const HandModel& hand,
+         const ViolinModel& violin, const WristExampleOptions& options,
+         const std::vector<WristNetworks>& labellers,
+         const std::function<void(int, int)>& progress) {
+        const std::vector<FrameTargets> targets = FramesFromArrays(frames, "frames");
+        const IntArray seeds = Ints(seed_indices, "seed_indices");
+        RequireShape(seeds, "seed_indices", {static_cast<py::ssize_t>(targets.size())}, "(M,)");
+        std::vector<std::uint64_t> indices;
+        for (py::ssize_t k = 0; k < seeds.size(); ++k) {
+          if (seeds.at(k) < 0) throw std::invalid_argument("seed_indices must be >= 0");
+          indices.push_back(static_cast<std::uint64_t>(seeds.at(k)));
+        }
+        const auto callback = WithGil(progress);
+        std::vector<TrainingFrameSolve> solves;
+        {
+          py::gil_scoped_release release;
+          solves = SolveTrainingFrames(hand, violin, options, targets, indices,
+                                       labellers, callback);
+        }
+        const py::ssize_t n = static_cast<py::ssize_t>(solves.size());
+        DoubleArray wrist({n, static_cast<py::ssize_t>(kWristParameterCount)}), g({n});
+        DoubleArray hand_x({n});
+        BoolArray feasible({n});
+        IntArray evaluations({n});
+        for (py::ssize_t k = 0; k < n; ++k) {
+          hand_x.mutable_at(k) = ImpliedHandPosition(violin, targets[k]);
+          for (int i = 0; i < kWristParameterCount; ++i) {
+            wrist.mutable_at(k, i) = solves[k].wrist[i];
+          }
+          g.mutable_at(k) = solves[k].g;
+          feasible.mutable_at(k) = solves[k].feasible;
+          evaluations.mutable_at(k) = solves[k].evaluations;
+        }
+        py::dict d;
+        d["wrist"] = wrist;
+        d["g"] = g;
+        d["feasible"] = feasible;
+        d["evaluations"] = evaluations;
+        d["hand_position_x_m"] = hand_x;
+        return d;
+      },
+      py::arg("frames"), py::arg("seed_indices"), py::arg("hand"), py::arg("violin"),
+      py::arg("options"), py::arg("labellers") = std::vector<WristNetworks>(),
+      py::arg("progress") = nullptr,
+      "The training-mode solve of M frames (a dict as constrained_frame_targets gives; each "
+      "frame's hand position taken as the one its fingers imply), frame k's starts drawn "
+      "from (options.seed, seed_indices[k]), each feasible one then relabelled from the "
+      "prediction of each of `labellers` in turn: dict of wrist (M, 6) parameters, g (M,), "
+      "feasible (M,) bool, evaluations (M,), hand_position_x_m (M,) the implied one. On "
+      "options.threads threads, the same result.");
 
   m.def(
       "compare_network_wrists",
@@ -456,6 +605,7 @@ void BindWristNetworks(py::module_& m) {
          const DoubleArg& wrist_orientation, const DoubleArg& finger_angles,
          const DoubleArg& thumb_angles, double fps, const HandModel& hand,
          const ViolinModel& violin, const WristExampleOptions& training,
+         const std::vector<WristNetworks>& labellers,
          const std::function<void(int, int)>& progress) {
         const std::vector<FingeredNote> fingered = ToNotes(notes);
         const std::vector<HandPose> poses =
@@ -467,18 +617,20 @@ void BindWristNetworks(py::module_& m) {
         {
           py::gil_scoped_release release;
           rows = CompareNetworkWrists(hand, violin, fingered, poses, fps, TimelineOptions(),
-                                      WristOptions(), networks, training, callback);
+                                      WristOptions(), networks, training,
+                                      labellers, callback);
         }
         return ComparisonArrays(rows);
       },
       py::arg("networks"), py::arg("notes"), py::arg("wrist_position"),
       py::arg("wrist_orientation"), py::arg("finger_angles"), py::arg("thumb_angles"),
       py::arg("fps"), py::arg("hand"), py::arg("violin"), py::arg("training"),
-      py::arg("progress") = nullptr,
+      py::arg("labellers") = std::vector<WristNetworks>(), py::arg("progress") = nullptr,
       "The networks against the optimiser on every frame with a constrained finger of an "
       "optimisation-mode performance (its notes dict and per-frame poses at fps): per frame "
       "(M rows) frame, member, the wrist parameters (M, 6) optimised, training (the "
-      "training-mode optimiser on the frame's targets) and predicted, training_feasible, "
+      "training-mode optimiser on the frame's targets), relabelled (that relabelled from "
+      "each of `labellers` in turn; training without them) and predicted, training_feasible, "
       "reaches (IK puts every stop within 0.5 mm at the networks' wrist), feasible, "
       "reaches_after_steps (the same after NN mode's reach steps), and "
       "the optimisation mode's G (and its terms) at the optimised and the predicted wrist.");

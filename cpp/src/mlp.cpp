@@ -165,12 +165,13 @@ class Stepper {
  public:
   Stepper(const TrainOptions& options, int parameter_count)
       : options_(options),
+        rate_(options.learning_rate),
         first_moment_(parameter_count, 0.0),
         second_moment_(options.optimizer == Optimizer::kAdam ? parameter_count : 0, 0.0) {}
 
   // One update of `parameters` with the batch's summed gradient and its size.
   void Step(double* parameters, const std::vector<double>& gradient_sum, int batch_count) {
-    const double rate = options_.learning_rate;
+    const double rate = rate_;
     const double mean = 1.0 / batch_count;
     const int count = static_cast<int>(gradient_sum.size());
     if (options_.optimizer == Optimizer::kSgd) {
@@ -200,8 +201,12 @@ class Stepper {
     }
   }
 
+  // After each epoch: the decayed step size.
+  void EndEpoch() { rate_ *= options_.learning_rate_decay; }
+
  private:
   const TrainOptions& options_;
+  double rate_;
   std::vector<double> first_moment_;   // SGD: velocity; Adam: m
   std::vector<double> second_moment_;  // Adam: v
   double beta1_power_ = 1.0;
@@ -497,6 +502,8 @@ void TrainOptions::Validate() const {
   OptimizerName(optimizer);  // throws on a value outside the enum
   RequireInRange(learning_rate > 0.0 && std::isfinite(learning_rate), "learning_rate",
                  learning_rate, "positive and finite");
+  RequireInRange(learning_rate_decay > 0.0 && learning_rate_decay <= 1.0, "learning_rate_decay",
+                 learning_rate_decay, "in (0, 1]");
   RequireInRange(batch_size >= 1, "batch_size", batch_size, ">= 1");
   RequireInRange(momentum >= 0.0 && momentum < 1.0, "momentum", momentum, "in [0, 1)");
   RequireInRange(adam_beta1 >= 0.0 && adam_beta1 < 1.0, "adam_beta1", adam_beta1, "in [0, 1)");
@@ -550,6 +557,7 @@ TrainSummary Train(Mlp& net, const Examples& training, const TrainOptions& optio
       }
       stepper.Step(net.mutable_parameters(), gradient, end - start);
     }
+    stepper.EndEpoch();
     const double cost = CostInNetworkUnits(net, workspace, train_set);
     summary.cost_per_epoch.push_back(cost);
     summary.epochs = epoch + 1;

@@ -365,6 +365,20 @@ double ImpliedHandPosition(const ViolinModel& violin, const FrameTargets& target
   return StopDistance(violin, frame / count);
 }
 
+namespace {
+
+// One training-mode Powell solve of `targets` from wrist parameters `start`, the fingers at
+// `rest`'s angles (an example has no previous frame).
+FrameSolution SolveTrainingFrom(FrameSolver& solver, const FrameTargets& targets,
+                                const HandPose& rest, const WristParameters& start) {
+  HandPose previous = rest;
+  previous.wrist = FromWristParameters(solver.options(), start);
+  solver.Reset();
+  return solver.Solve(targets, previous, kTrainingDt_s);
+}
+
+}  // namespace
+
 bool SolveTrainingFrame(FrameSolver& solver, const WristExampleOptions& options,
                         std::uint64_t random_seed, WristExample& example, int* evaluations) {
   const WristOptions& wrist_options = solver.options();
@@ -381,10 +395,7 @@ bool SolveTrainingFrame(FrameSolver& solver, const WristExampleOptions& options,
         start[i] += random.Uniform(-step, step);
       }
     }
-    HandPose previous = rest;
-    previous.wrist = FromWristParameters(wrist_options, start);
-    solver.Reset();
-    const FrameSolution solution = solver.Solve(example.targets, previous, kTrainingDt_s);
+    const FrameSolution solution = SolveTrainingFrom(solver, example.targets, rest, start);
     if (evaluations) *evaluations += solution.evaluations;
     const bool better =
         solution.feasible ? (!feasible || solution.g < best) : (!feasible && solution.g < best);
@@ -395,6 +406,51 @@ bool SolveTrainingFrame(FrameSolver& solver, const WristExampleOptions& options,
     example.wrist = ToWristParameters(wrist_options, solution.pose.wrist);
   }
   return feasible;
+}
+
+bool RelabelTrainingFrame(FrameSolver& solver, const WristNetworks& labeller,
+                          WristNetworkWorkspace& workspace, WristExample& example,
+                          int* evaluations) {
+  WristParameters start;
+  if (!labeller.Predict(example.targets, workspace, &start)) return false;
+  const HandPose rest = solver.RestPose(example.targets.hand_position_x_m);
+  const FrameSolution solution = SolveTrainingFrom(solver, example.targets, rest, start);
+  if (evaluations) *evaluations += solution.evaluations;
+  if (!solution.feasible || !(solution.g < example.g)) return false;
+  example.g = solution.g;
+  example.wrist = ToWristParameters(solver.options(), solution.pose.wrist);
+  return true;
+}
+
+int RelabelWristExamples(const HandModel& hand, const ViolinModel& violin,
+                         const WristExampleOptions& options, const WristNetworks& labeller,
+                         std::vector<WristExample>& examples, int* evaluations,
+                         const WristProgress& progress) {
+  options.Validate();
+  const int count = static_cast<int>(examples.size());
+  if (count == 0) return 0;
+  const int threads = std::min(options.threads, count);
+  std::vector<FrameSolver> solvers;
+  std::vector<WristNetworkWorkspace> workspaces;
+  for (int t = 0; t < threads; ++t) {
+    solvers.emplace_back(hand, violin, options.wrist);
+    workspaces.push_back(labeller.MakeWorkspace());
+  }
+  std::vector<char> relabelled(count, 0);
+  std::vector<int> counted(count, 0);
+  ParallelFor(
+      count, threads,
+      [&](int k, int worker) {
+        relabelled[k] = RelabelTrainingFrame(solvers[worker], labeller, workspaces[worker],
+                                             examples[k], &counted[k]);
+      },
+      progress);
+  int changed = 0;
+  for (int k = 0; k < count; ++k) {
+    changed += relabelled[k];
+    if (evaluations) *evaluations += counted[k];
+  }
+  return changed;
 }
 
 WristExampleSet GenerateWristExamples(const HandModel& hand, const ViolinModel& violin,
@@ -430,6 +486,47 @@ WristExampleSet GenerateWristExamples(const HandModel& hand, const ViolinModel& 
   return set;
 }
 
+std::vector<TrainingFrameSolve> SolveTrainingFrames(
+    const HandModel& hand, const ViolinModel& violin, const WristExampleOptions& options,
+    const std::vector<FrameTargets>& targets, const std::vector<std::uint64_t>& seed_indices,
+    const std::vector<WristNetworks>& labellers, const WristProgress& progress) {
+  options.Validate();
+  Require(seed_indices.size() == targets.size(),
+          "seed_indices must have one entry per frame (" + std::to_string(targets.size()) +
+              "), got " + std::to_string(seed_indices.size()));
+  const int count = static_cast<int>(targets.size());
+  std::vector<TrainingFrameSolve> out(count);
+  if (count == 0) return out;
+  const int threads = std::min(options.threads, count);
+  std::vector<FrameSolver> solvers;
+  // workspaces[t][l]: worker t's for labeller l.
+  std::vector<std::vector<WristNetworkWorkspace>> workspaces(threads);
+  for (int t = 0; t < threads; ++t) {
+    solvers.emplace_back(hand, violin, options.wrist);
+    for (const WristNetworks& l : labellers) workspaces[t].push_back(l.MakeWorkspace());
+  }
+  ParallelFor(
+      count, threads,
+      [&](int k, int worker) {
+        WristExample example;
+        example.targets = targets[k];
+        example.targets.hand_position_x_m = ImpliedHandPosition(violin, targets[k]);
+        int evaluations = 0;
+        out[k].feasible = SolveTrainingFrame(solvers[worker], options,
+                                             StreamSeed(options.seed, seed_indices[k]), example,
+                                             &evaluations);
+        for (size_t l = 0; l < labellers.size() && out[k].feasible; ++l) {
+          RelabelTrainingFrame(solvers[worker], labellers[l], workspaces[worker][l], example,
+                               &evaluations);
+        }
+        out[k].wrist = example.wrist;
+        out[k].g = example.g;
+        out[k].evaluations = evaluations;
+      },
+      progress);
+  return out;
+}
+
 // ---------------------------------------------------------------------------------------
 
 void WristTrainOptions::Validate() const {
@@ -445,6 +542,7 @@ WristTrainOptions WristTrainOptions::SingleNetworkTrainOptions() {
   options.train.optimizer = Optimizer::kAdam;
   options.train.learning_rate = 1e-3;
   options.train.batch_size = 32;
+  options.train.learning_rate_decay = 0.99;
   options.train.validation_patience = 30;
   return options;
 }
@@ -608,27 +706,42 @@ FrameSolution SolveFrameWithNetworks(FrameSolver& solver, const WristNetworks& n
 
 // ---------------------------------------------------------------------------------------
 
+ConstrainedFrames FramesWithConstrainedFinger(const HandModel& hand, const ViolinModel& violin,
+                                              const std::vector<FingeredNote>& notes,
+                                              int frame_count, double fps,
+                                              const TimelineOptions& timeline_options) {
+  Require(fps > 0.0 && std::isfinite(fps), "fps must be > 0, got " + std::to_string(fps));
+  Require(frame_count >= 0, "frame_count must be >= 0, got " + std::to_string(frame_count));
+  const Timeline timeline = BuildTimeline(violin, hand, notes, timeline_options, fps);
+  // The synthesis's frame times (synthesis.cpp), to the last bit.
+  const double dt = 1.0 / fps;
+  ConstrainedFrames out;
+  for (int n = 0; n < frame_count; ++n) {
+    FrameTargets t = timeline.TargetsAt(n * dt);
+    if (WristNetworkMember(t.pad_constrained) < 0) continue;
+    out.frames.push_back(n);
+    out.targets.push_back(t);
+  }
+  return out;
+}
+
 std::vector<NetworkWristComparison> CompareNetworkWrists(
     const HandModel& hand, const ViolinModel& violin, const std::vector<FingeredNote>& notes,
     const std::vector<HandPose>& poses, double fps, const TimelineOptions& timeline_options,
     const WristOptions& wrist, const WristNetworks& networks, const WristExampleOptions& training,
-    const WristProgress& progress) {
-  Require(fps > 0.0 && std::isfinite(fps), "fps must be > 0, got " + std::to_string(fps));
+    const std::vector<WristNetworks>& labellers, const WristProgress& progress) {
   training.Validate();
-  const Timeline timeline = BuildTimeline(violin, hand, notes, timeline_options, fps);
+  const ConstrainedFrames constrained = FramesWithConstrainedFinger(
+      hand, violin, notes, static_cast<int>(poses.size()), fps, timeline_options);
+  const std::vector<int>& frames = constrained.frames;
+  const std::vector<FrameTargets>& targets = constrained.targets;
   const double dt = 1.0 / fps;
-  std::vector<int> frames;
-  std::vector<FrameTargets> targets;
-  for (int n = 0; n < static_cast<int>(poses.size()); ++n) {
-    FrameTargets t = timeline.TargetsAt(n * dt);
-    if (WristNetworkMember(t.pad_constrained) < 0) continue;
-    frames.push_back(n);
-    targets.push_back(t);
-  }
   std::vector<NetworkWristComparison> out(frames.size());
   FrameSolver optimisation(hand, violin, wrist);
   FrameSolver trainer(hand, violin, training.wrist);
   WristNetworkWorkspace workspace = networks.MakeWorkspace();
+  std::vector<WristNetworkWorkspace> labeller_workspaces;
+  for (const WristNetworks& l : labellers) labeller_workspaces.push_back(l.MakeWorkspace());
   for (size_t k = 0; k < frames.size(); ++k) {
     const int n = frames[k];
     const FrameTargets& t = targets[k];
@@ -643,6 +756,10 @@ std::vector<NetworkWristComparison> CompareNetworkWrists(
     c.training_feasible =
         SolveTrainingFrame(trainer, training, StreamSeed(training.seed, n), example);
     c.training = ToWristParameters(wrist, FromWristParameters(training.wrist, example.wrist));
+    for (size_t l = 0; l < labellers.size() && c.training_feasible; ++l) {
+      RelabelTrainingFrame(trainer, labellers[l], labeller_workspaces[l], example);
+    }
+    c.relabelled = ToWristParameters(wrist, FromWristParameters(training.wrist, example.wrist));
     const HandPose& previous = poses[n > 0 ? n - 1 : 0];
     optimisation.BeginFrame(t, previous, dt);
     c.g_optimised = optimisation.EvaluateG(c.optimised, &c.terms_optimised);

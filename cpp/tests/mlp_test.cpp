@@ -350,6 +350,34 @@ TEST(Mlp, ZeroEpochsOnlyMeasures) {
   EXPECT_EQ(net.parameters(), before);
 }
 
+TEST(Mlp, TheStepSizeDecaysByItsFactorEveryEpoch) {
+  // One linear unit y = w x + b on one example, online SGD: epoch e steps by
+  // rate * decay^e along the gradient (y - t) (x, 1) of E = (y - t)^2 / 2, written out here.
+  Examples one;
+  one.count = 1;
+  one.inputs = {0.5};
+  one.targets = {2.0};
+  Mlp net({1, 1}, {Activation::kLinear}, 3);
+  TrainOptions options;
+  options.learning_rate = 0.3;
+  options.learning_rate_decay = 0.5;
+  options.max_epochs = 4;
+  double w = net.parameters()[0], b = net.parameters()[1], rate = options.learning_rate;
+  for (int epoch = 0; epoch < options.max_epochs; ++epoch) {
+    const double residual = w * 0.5 + b - 2.0;
+    w -= rate * residual * 0.5;
+    b -= rate * residual;
+    rate *= options.learning_rate_decay;
+  }
+  Train(net, one, options);
+  EXPECT_NEAR(net.parameters()[0], w, 1e-15);
+  EXPECT_NEAR(net.parameters()[1], b, 1e-15);
+  options.learning_rate_decay = 0.0;
+  EXPECT_THROW(Train(net, one, options), std::invalid_argument);
+  options.learning_rate_decay = 1.5;
+  EXPECT_THROW(Train(net, one, options), std::invalid_argument);
+}
+
 TEST(Mlp, LayoutOfTheFlatParameters) {
   Mlp net({6, 6, 3}, {kSigmoid, kSigmoid});
   EXPECT_EQ(net.parameter_count(), 6 * 6 + 6 + 6 * 3 + 3);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 
 #include "violinhand/motion/synthesis.hpp"
@@ -353,6 +354,111 @@ TEST(WristExamples, MoreStartsNeverEndHigher) {
   EXPECT_THROW(bad.Validate(), std::invalid_argument);
   const WristOptions training = WristExampleOptions::TrainingWristOptions(WristOptions());
   EXPECT_EQ(training.weight_wrist_shift, 0.0);
+}
+
+TEST(WristExamples, SolvingSampledFramesGivesTheGeneratedExamples) {
+  Fixture fx;
+  WristExampleOptions options;
+  options.samples = 5;
+  options.starts = 2;
+  options.seed = 3;
+  const WristExampleSet set = GenerateWristExamples(fx.hand, fx.violin, options);
+  // The same draws: the sampled configurations, seeded as GenerateWristExamples seeds them
+  // (the stream of ~seed), their hand positions thrown away.
+  std::vector<FrameTargets> frames;
+  std::vector<std::uint64_t> indices;
+  for (int i = 0; i < options.samples; ++i) {
+    frames.push_back(SampleWristConfiguration(fx.violin, options, i));
+    frames.back().hand_position_x_m = 0.0;
+    indices.push_back(static_cast<std::uint64_t>(i));
+  }
+  WristExampleOptions solving = options;
+  solving.seed = ~options.seed;
+  const std::vector<TrainingFrameSolve> one =
+      SolveTrainingFrames(fx.hand, fx.violin, solving, frames, indices);
+  solving.threads = 2;
+  const std::vector<TrainingFrameSolve> two =
+      SolveTrainingFrames(fx.hand, fx.violin, solving, frames, indices);
+  size_t next = 0;
+  for (int i = 0; i < options.samples; ++i) {
+    EXPECT_EQ(one[i].wrist, two[i].wrist);
+    EXPECT_GT(one[i].evaluations, 0);
+    if (!one[i].feasible) continue;
+    ASSERT_LT(next, set.examples.size());
+    EXPECT_EQ(one[i].wrist, set.examples[next].wrist);
+    EXPECT_EQ(one[i].g, set.examples[next].g);
+    ++next;
+  }
+  EXPECT_EQ(next, set.examples.size());
+  indices.pop_back();
+  EXPECT_THROW(SolveTrainingFrames(fx.hand, fx.violin, solving, frames, indices),
+               std::invalid_argument);
+}
+
+TEST(WristExamples, RelabellingKeepsOnlyAFeasibleWristOfLowerG) {
+  Fixture fx;
+  WristExampleOptions options;
+  options.starts = 1;
+  FrameSolver solver(fx.hand, fx.violin, options.wrist);
+  // A labeller that predicts the reference wrist of each frame's hand position shifted by
+  // 4 mm across the strings: the Powell solve from there ends elsewhere than from the
+  // reference itself.
+  std::vector<WristExample> examples;
+  for (int i = 0; i < 40; ++i) {
+    WristExample e;
+    e.targets = SampleWristConfiguration(fx.violin, options, i);
+    const HandPose rest = solver.RestPose(e.targets.hand_position_x_m);
+    e.wrist = ToWristParameters(options.wrist, rest.wrist);
+    e.wrist[1] += 0.004;
+    examples.push_back(e);
+  }
+  WristNetworks labeller = WristNetworks::Single({8}, Activation::kTanh, 2);
+  WristTrainOptions train = WristTrainOptions::SingleNetworkTrainOptions();
+  train.train.max_epochs = 40;
+  train.validation_share = 0.0;
+  TrainWristNetworks(labeller, examples, train);
+  WristNetworkWorkspace workspace = labeller.MakeWorkspace();
+  for (int i = 0; i < 6; ++i) {
+    WristExample solved;
+    solved.targets = examples[i].targets;
+    if (!SolveTrainingFrame(solver, options, 5, solved)) continue;
+    // Already lower than any G: kept as it is.
+    WristExample floor = solved;
+    floor.g = -1.0;
+    EXPECT_FALSE(RelabelTrainingFrame(solver, labeller, workspace, floor));
+    EXPECT_EQ(floor.wrist, solved.wrist);
+    // A label no solve can beat in G is replaced only by a feasible wrist of lower G that puts
+    // every constrained pad on its target (forward kinematics).
+    WristExample high = solved;
+    high.g = std::numeric_limits<double>::infinity();
+    int evaluations = 0;
+    ASSERT_TRUE(RelabelTrainingFrame(solver, labeller, workspace, high, &evaluations));
+    EXPECT_GT(evaluations, 0);
+    const FrameSolution s = solver.SolveWithWrist(
+        high.targets, solver.RestPose(high.targets.hand_position_x_m), kDt60,
+        FromWristParameters(options.wrist, high.wrist));
+    HandData data;
+    ForwardKinematics(fx.hand, s.pose, data);
+    for (int f = 0; f < kFingerCount; ++f) {
+      if (high.targets.pad_constrained[f]) {
+        EXPECT_LE(glm::distance(data.pad_point[f], high.targets.target[f]), 0.0005);
+      }
+    }
+    // From the real label: never higher in G.
+    WristExample again = solved;
+    RelabelTrainingFrame(solver, labeller, workspace, again);
+    EXPECT_LE(again.g, solved.g);
+  }
+  // The batch: the same per example, whatever the threads.
+  std::vector<WristExample> batch(examples.begin(), examples.begin() + 6);
+  for (WristExample& e : batch) e.g = std::numeric_limits<double>::infinity();
+  std::vector<WristExample> other = batch;
+  const int a = RelabelWristExamples(fx.hand, fx.violin, options, labeller, batch);
+  options.threads = 2;
+  const int b = RelabelWristExamples(fx.hand, fx.violin, options, labeller, other);
+  EXPECT_EQ(a, b);
+  EXPECT_GE(a, 1);
+  for (size_t k = 0; k < batch.size(); ++k) EXPECT_EQ(batch[k].wrist, other[k].wrist);
 }
 
 // Examples whose wrist is a known smooth function of the targets, without the optimiser.

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BowOptions', 'Digit', 'FingeringGraph', 'FingeringOptions', 'FingeringSolution', 'FrameSolution', 'FrameSolver', 'G_TERM_NAMES', 'Hand', 'HandKinematics', 'HandSpan', 'HandSpanOptions', 'IkBatchResult', 'IkOptions', 'IkResult', 'IkStatus', 'IkSummary', 'Mlp', 'MlpTrainSummary', 'NetworkWristOptions', 'PlayingPose', 'PowellResult', 'PowellStatus', 'StopPoint', 'SynthesisOptions', 'TimelineOptions', 'Violin', 'WristExampleOptions', 'WristExampleSet', 'WristLikeProblem', 'WristNetworks', 'WristObjective', 'WristOptions', 'bone_segments', 'compare_network_wrists', 'fingering_hand_span', 'generate_wrist_examples', 'minimize_powell', 'position_number', 'skeleton_joint_parents', 'skeleton_joint_paths', 'skeleton_transforms', 'synthesize', 'train_wrist_networks', 'wrist_network_member', 'wrist_network_member_name']
+__all__: list[str] = ['BowOptions', 'Digit', 'FingeringGraph', 'FingeringOptions', 'FingeringSolution', 'FrameSolution', 'FrameSolver', 'G_TERM_NAMES', 'Hand', 'HandKinematics', 'HandSpan', 'HandSpanOptions', 'IkBatchResult', 'IkOptions', 'IkResult', 'IkStatus', 'IkSummary', 'Mlp', 'MlpTrainSummary', 'NetworkWristOptions', 'PlayingPose', 'PowellResult', 'PowellStatus', 'StopPoint', 'SynthesisOptions', 'TimelineOptions', 'Violin', 'WristExampleOptions', 'WristExampleSet', 'WristLikeProblem', 'WristNetworks', 'WristObjective', 'WristOptions', 'bone_segments', 'compare_network_wrists', 'constrained_frame_targets', 'fingering_hand_span', 'generate_wrist_examples', 'minimize_powell', 'position_number', 'relabel_wrist_examples', 'skeleton_joint_parents', 'skeleton_joint_paths', 'skeleton_transforms', 'solve_training_frames', 'synthesize', 'train_wrist_networks', 'wrist_network_member', 'wrist_network_member_name']
 class PlayingPose:
     """
     Where the violin sits in the world (Y up, player facing +Z).
@@ -1439,6 +1439,11 @@ class WristExampleOptions:
     """
     The sampling of fingertip configurations and the training-mode solve (see wrist_networks.hpp for each default's source).
     """
+    @staticmethod
+    def training_wrist_options(base: WristOptions) -> WristOptions:
+        """
+        `base` without the wrist-shift term and with the rest term at weight 1.
+        """
     def __init__(self) -> None:
         ...
     def validate(self) -> None:
@@ -1522,6 +1527,14 @@ class WristExampleOptions:
         ...
     @threads.setter
     def threads(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def wrist(self) -> WristOptions:
+        """
+        The training-mode G's WristOptions (training_wrist_options of the defaults).
+        """
+    @wrist.setter
+    def wrist(self, arg0: WristOptions) -> None:
         ...
 class WristExampleSet:
     """
@@ -1728,9 +1741,13 @@ def bone_segments(hand: Hand | None = None) -> dict:
     """
     The hand's visible body as rounded segments, each rigidly bound to one joint: a dict of 'name' (M names), 'joint' (M,) skeleton joint index, 'start' and 'end' (M, 3) in that joint's frame, metres, 'radius' (M, 2) radii at start and end, metres.
     """
-def compare_network_wrists(networks: WristNetworks, notes: dict, wrist_position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], wrist_orientation: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], finger_angles: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], thumb_angles: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], fps: typing.SupportsFloat | typing.SupportsIndex, hand: Hand, violin: Violin, training: WristExampleOptions, progress: collections.abc.Callable[[int, int], None] = None) -> dict:
+def compare_network_wrists(networks: WristNetworks, notes: dict, wrist_position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], wrist_orientation: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], finger_angles: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], thumb_angles: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], fps: typing.SupportsFloat | typing.SupportsIndex, hand: Hand, violin: Violin, training: WristExampleOptions, labellers: collections.abc.Sequence[WristNetworks] = [], progress: collections.abc.Callable[[int, int], None] = None) -> dict:
     """
-    The networks against the optimiser on every frame with a constrained finger of an optimisation-mode performance (its notes dict and per-frame poses at fps): per frame (M rows) frame, member, the wrist parameters (M, 6) optimised, training (the training-mode optimiser on the frame's targets) and predicted, training_feasible, reaches (IK puts every stop within 0.5 mm at the networks' wrist), feasible, reaches_after_steps (the same after NN mode's reach steps), and the optimisation mode's G (and its terms) at the optimised and the predicted wrist.
+    The networks against the optimiser on every frame with a constrained finger of an optimisation-mode performance (its notes dict and per-frame poses at fps): per frame (M rows) frame, member, the wrist parameters (M, 6) optimised, training (the training-mode optimiser on the frame's targets), relabelled (that relabelled from each of `labellers` in turn; training without them) and predicted, training_feasible, reaches (IK puts every stop within 0.5 mm at the networks' wrist), feasible, reaches_after_steps (the same after NN mode's reach steps), and the optimisation mode's G (and its terms) at the optimised and the predicted wrist.
+    """
+def constrained_frame_targets(notes: dict, frame_count: typing.SupportsInt | typing.SupportsIndex, fps: typing.SupportsFloat | typing.SupportsIndex, hand: Hand, violin: Violin) -> dict:
+    """
+    The frames with a constrained finger of a performance (its notes dict, frame_count frames at fps), the frames compare_network_wrists compares: a dict of M frames' targets as WristExampleSet.arrays has them (targets (M, 4, 3) m, constrained, string, state, hand_position_x_m (M,) the timeline's, open_string_sounding (M, 4)) and frame (M,), their indices.
     """
 def fingering_hand_span(hand: Hand, options: HandSpanOptions | None = None) -> HandSpan:
     """
@@ -1748,6 +1765,10 @@ def position_number(frame_semitones: typing.SupportsInt | typing.SupportsIndex) 
     """
     Conventional position number of a hand frame (semitones of the index's stop).
     """
+def relabel_wrist_examples(examples: WristExampleSet, labeller: WristNetworks, hand: Hand, violin: Violin, options: WristExampleOptions, progress: collections.abc.Callable[[int, int], None] = None) -> tuple[WristExampleSet, int]:
+    """
+    The examples relabelled (continuation): each solved in training mode again from the labeller's prediction, one start, and replaced where that is feasible and of lower G. Returns (the new WristExampleSet, how many were replaced); evaluations adds theirs.
+    """
 def skeleton_joint_parents() -> list[int]:
     """
     Parent index of each joint in skeleton order (-1 for the wrist).
@@ -1760,13 +1781,17 @@ def skeleton_transforms(wrist_position: typing.Annotated[numpy.typing.ArrayLike,
     """
     Joint transforms of N poses by forward kinematics. In: wrist_position (N, 3) metres, violin frame; wrist_orientation (N, 4) unit quaternions w, x, y, z (violin <- hand); finger_angles (N, 4, 4) radians [MCP flexion, MCP abduction, PIP, DIP] per finger index..little; thumb_angles (N, 4) radians [CMC flexion, CMC abduction, MCP, IP]. Out, a dict: 'translations' (N, 21, 3) joint origins in the parent frame, metres; 'rotations' (N, 21, 4) parent <- joint quaternions w, x, y, z, each on the previous frame's hemisphere; 'skeleton_transforms' (N, 21, 4, 4) violin frame <- joint, p' = M @ p.
     """
+def solve_training_frames(frames: dict, seed_indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], hand: Hand, violin: Violin, options: WristExampleOptions, labellers: collections.abc.Sequence[WristNetworks] = [], progress: collections.abc.Callable[[int, int], None] = None) -> dict:
+    """
+    The training-mode solve of M frames (a dict as constrained_frame_targets gives; each frame's hand position taken as the one its fingers imply), frame k's starts drawn from (options.seed, seed_indices[k]), each feasible one then relabelled from the prediction of each of `labellers` in turn: dict of wrist (M, 6) parameters, g (M,), feasible (M,) bool, evaluations (M,), hand_position_x_m (M,) the implied one. On options.threads threads, the same result.
+    """
 def synthesize(pitch: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], onset_s: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], duration_s: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], velocity: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], chord: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], slur: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], score_string: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], score_finger: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], string: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], finger: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], position: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], hand_frame: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], options: SynthesisOptions | None = None, hand: Hand | None = None, violin: Violin | None = None, fingering_options: FingeringOptions | None = None, search_again: bool = True, progress: collections.abc.Callable[[int, int], None] | None = None, networks: WristNetworks = None) -> dict:
     """
     The optimisation mode, or with `networks` (WristNetworks) NN mode: notes (M,) arrays (score: pitch, onset_s, duration_s, velocity, chord, slur, the score's own string/finger marks or -1; fingering: string, finger, position, hand_frame or -1) -> a dict of per-frame arrays (N frames at options.fps from time 0; shapes as in violinhand.Performance), per-note fingering ('notes') and diagnostics. With search_again, a frame that cannot be made feasible makes the fingering search forbid that placement and search again (fingering_options, None = the defaults); hand None = the adult hand; wrist_source (N,) codes: 0 optimised, 1 networks, 2 networks then polished, 3 drifting to the rest pose, 4 approaching a jump; progress(done, total) is called now and then. Runs without the GIL; a signal (Ctrl-C: KeyboardInterrupt) stops it within a few frames.
     """
-def train_wrist_networks(networks: WristNetworks, examples: WristExampleSet, *, epochs: typing.SupportsInt | typing.SupportsIndex, validation_share: typing.SupportsFloat | typing.SupportsIndex = 0.1, validation_patience: typing.SupportsInt | typing.SupportsIndex = 0, threads: typing.SupportsInt | typing.SupportsIndex = 1, seed: typing.SupportsInt | typing.SupportsIndex = 0, recipe: str = 'paper', progress: collections.abc.Callable[[int, int], None] = None) -> dict:
+def train_wrist_networks(networks: WristNetworks, examples: WristExampleSet, *, epochs: typing.SupportsInt | typing.SupportsIndex, validation_share: typing.SupportsFloat | typing.SupportsIndex = 0.1, validation_patience: typing.SupportsInt | typing.SupportsIndex = 0, threads: typing.SupportsInt | typing.SupportsIndex = 1, seed: typing.SupportsInt | typing.SupportsIndex = 0, recipe: str = 'paper', learning_rate_decay: typing.SupportsFloat | typing.SupportsIndex | None = None, progress: collections.abc.Callable[[int, int], None] = None) -> dict:
     """
-    Train each network on its share of the examples: recipe 'paper' (online SGD, learning rate 0.04) or 'adam' (Adam 1e-3, batches of 32). Returns a dict per network (names, examples, cost curves, status).
+    Train each network on its share of the examples: recipe 'paper' (online SGD, learning rate 0.04) or 'adam' (Adam 1e-3, batches of 32), the recipe's step-size decay per epoch unless learning_rate_decay is given. Returns a dict per network (names, examples, cost curves, status).
     """
 def wrist_network_member(constrained: typing.Annotated[numpy.typing.ArrayLike, numpy.bool]) -> int:
     """

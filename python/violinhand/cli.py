@@ -255,9 +255,15 @@ def _configure_train(parser: argparse.ArgumentParser) -> None:
         default="both",
         help="the paper's set, the single network, or both (default)",
     )
+    parser.add_argument(
+        "--relabel-rounds",
+        type=int,
+        default=training.RELABEL_ROUNDS,
+        help=f"relabelling rounds before training (default {training.RELABEL_ROUNDS})",
+    )
     parser.add_argument("--threads", type=int, help="worker threads (default: every core)")
     parser.add_argument("--loss-curve", help="loss-curve PNG (default: beside the output)")
-    parser.add_argument("--save-examples", help="also write the examples (.npz)")
+    parser.add_argument("--save-examples", help="also write the examples as sampled (.npz)")
     parser.add_argument("--examples", help="train on saved examples instead of sampling")
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
 
@@ -278,17 +284,23 @@ def _run_train(args: argparse.Namespace) -> int:
         seed=args.seed,
         output=output,
         kinds=kinds,
+        relabel_rounds=args.relabel_rounds,
         threads=args.threads,
         loss_curve=loss_curve,
         examples=examples,
         progress=not args.quiet,
     )
     if args.save_examples and examples is None:
-        training.save_examples(args.save_examples, result.example_set)
+        training.save_examples(args.save_examples, result.sampled_examples)
     print(
         f"{result.examples} examples ({result.infeasible} of {result.sampled} sampled "
         f"infeasible) in {result.generation_s:.1f} s"
     )
+    if result.labellers:
+        print(
+            f"relabelled {', '.join(f'{n:,}' for n in result.relabelled)} examples in "
+            f"{len(result.labellers)} round(s), {result.relabelling_s:.1f} s"
+        )
     for kind, networks in result.networks.items():
         costs = result.summaries[kind]["final_cost"]
         print(

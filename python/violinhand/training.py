@@ -4,9 +4,14 @@
 finger combination the fingering can produce, solves each with the wrist optimisation in
 training mode (C++: violinhand._core.generate_wrist_examples), and trains the paper's network
 set (online backpropagation, learning rate 0.04) and, beyond the paper, one single network
-(tanh hidden layers, Adam) on the same examples (violinhand._core.train_wrist_networks). It
-writes both into one network file (violinhand.save_networks: the set's networks
-position_<m> and orientation_<m>, m = 1..4, 12..34, and "single") and a loss-curve PNG.
+(tanh hidden layers, Adam) on the same examples (violinhand._core.train_wrist_networks).
+Before that the examples are relabelled (violinhand._core.relabel_wrist_examples): a single
+network trained on them as first made predicts each, and the optimiser started there
+replaces the example where it ends feasible and lower in G, so that among G's nearly equal
+minima the labels follow one smooth choice (README, "How good"). It writes the networks
+into one network file (violinhand.save_networks: the set's networks position_<m> and
+orientation_<m>, m = 1..4, 12..34, "single", and the relabelling's networks labeller_<r>,
+r = 1, 2, ..., which bench/nn_quality.py relabels its reference with) and a loss-curve PNG.
 The same arguments give the same weights, bit for bit, on any thread count.
 
 The weights inside the package (DEFAULT_WEIGHTS) were made by the command recorded in the
@@ -36,16 +41,17 @@ __all__ = [
     "NETWORK_KINDS",
     "TrainingResult",
     "load_examples",
+    "load_labellers",
     "load_wrist_networks",
     "save_examples",
     "train",
 ]
 
 NETWORK_KINDS = ("paper_set", "single")
-# The kind animate() uses by default: the paper's set. The single network reaches every stop
-# in more of bench/nn_quality.py's held-out frames (README, "How good": 85 % against 64 %), but
-# NN mode with the set, end to end on the same pieces, runs twice as fast (10.1 against 4.6
-# times faster than the music) and leaves fewer frames infeasible (79 against 100).
+# The kind animate() uses by default: the paper's set. The single network lies nearer the
+# optimiser on bench/nn_quality.py's held-out frames (README, "How good": 5.2 against 5.8 mm
+# for the shipped weights, 4.5 against 5.7 mm retrained), but NN mode with it leaves more of
+# them infeasible (25 against 10; 16 against 10 retrained) and runs slower.
 DEFAULT_KIND = "paper_set"
 # Hidden layers of the single network: two of 64 tanh units (beyond the paper, sections 6.3
 # and 11), some forty times the paper set's weights and still a few microseconds a frame.
@@ -55,6 +61,10 @@ SINGLE_ACTIVATION = "tanh"
 # each network's examples are held out for it).
 PATIENCE_EPOCHS = 100
 SINGLE_PATIENCE_EPOCHS = 30
+# Relabelling rounds (wrist_networks.hpp, RelabelTrainingFrame), each with a single network
+# trained on the examples of the round before.
+RELABEL_ROUNDS = 2
+LABELLER_PREFIX = "labeller_"
 
 
 def _default_weights() -> Path:
@@ -69,12 +79,16 @@ class TrainingResult:
     """What train() made: the networks, how they were made, and the files written."""
 
     networks: dict[str, _core.WristNetworks]  # by kind: "paper_set", "single"
-    example_set: _core.WristExampleSet  # what they were trained on
+    example_set: _core.WristExampleSet  # what they were trained on (relabelled)
+    sampled_examples: _core.WristExampleSet  # the examples as sampled, before relabelling
+    labellers: list[_core.WristNetworks]  # the relabelling's single networks, in order
+    relabelled: list[int]  # examples each relabelling round replaced
     examples: int  # feasible examples trained on
     sampled: int  # configurations drawn
     infeasible: int  # dropped: the optimiser found no feasible wrist
     evaluations: int  # evaluations of G while making the examples
     generation_s: float
+    relabelling_s: float  # training the labellers and relabelling
     training_s: dict[str, float]  # by kind
     summaries: dict[str, dict[str, Any]]  # by kind: per network curves, epochs, costs
     output: Path | None
@@ -91,6 +105,18 @@ def load_wrist_networks(
         raise ValueError(f"kind must be one of {', '.join(NETWORK_KINDS)}, got {kind!r}")
     source = DEFAULT_WEIGHTS if path is None else Path(path)
     return _core.WristNetworks.from_networks(load_networks(source), kind)
+
+
+def load_labellers(path: str | os.PathLike[str] | None = None) -> list[_core.WristNetworks]:
+    """The relabelling's networks (labeller_1, labeller_2, ...) of a network file written by
+    train(), in the order they relabelled; the package's default weights without `path`.
+    Empty for a file trained without relabelling."""
+    networks = load_networks(DEFAULT_WEIGHTS if path is None else Path(path))
+    labellers = []
+    while f"{LABELLER_PREFIX}{len(labellers) + 1}" in networks:
+        net = networks[f"{LABELLER_PREFIX}{len(labellers) + 1}"]
+        labellers.append(_core.WristNetworks.from_networks({"single": net}, "single"))
+    return labellers
 
 
 def save_examples(path: str | os.PathLike[str], examples: _core.WristExampleSet) -> None:
@@ -131,6 +157,37 @@ def _generate(
     options.validate()
     with _bar(samples, "sampling examples", progress) as update:
         return _core.generate_wrist_examples(_core.Hand.adult(), _core.Violin(), options, update)
+
+
+def _example_options(threads: int) -> _core.WristExampleOptions:
+    options = _core.WristExampleOptions()
+    options.threads = threads
+    return options
+
+
+def _relabel(
+    examples: _core.WristExampleSet,
+    rounds: int,
+    epochs: int,
+    seed: int,
+    threads: int,
+    progress: bool,
+) -> tuple[_core.WristExampleSet, list[_core.WristNetworks], list[int]]:
+    labellers, counts = [], []
+    for _ in range(rounds):
+        labeller, _, _ = _train_kind("single", examples, epochs, seed, threads, progress)
+        with _bar(len(examples), "relabelling examples", progress) as update:
+            examples, count = _core.relabel_wrist_examples(
+                examples,
+                labeller,
+                _core.Hand.adult(),
+                _core.Violin(),
+                _example_options(threads),
+                update,
+            )
+        labellers.append(labeller)
+        counts.append(count)
+    return examples, labellers, counts
 
 
 def _train_kind(
@@ -205,18 +262,22 @@ def train(
     *,
     kinds: tuple[str, ...] = NETWORK_KINDS,
     starts: int = 4,
+    relabel_rounds: int = RELABEL_ROUNDS,
     threads: int | None = None,
     loss_curve: str | os.PathLike[str] | None = None,
     examples: _core.WristExampleSet | None = None,
     progress: bool = True,
 ) -> TrainingResult:
-    """Make `samples` training examples with the wrist optimiser (each from `starts` starts)
-    and train the networks of `kinds` for at most `epochs` epochs (early stopping on 10 %
-    held out); `seed` fixes the examples and the weights. With `output` (.npz) the networks
-    are written there; with `loss_curve` (.png) the cost curves. `examples` skips the
-    sampling and trains on those. `threads` defaults to every core."""
+    """Make `samples` training examples with the wrist optimiser (each from `starts` starts),
+    relabel them `relabel_rounds` times (module docstring) and train the networks of `kinds`
+    for at most `epochs` epochs (early stopping on 10 % held out); `seed` fixes the examples
+    and the weights. With `output` (.npz) the networks and the labellers are written there;
+    with `loss_curve` (.png) the cost curves. `examples` skips the sampling and starts from
+    those (as sampled: TrainingResult.sampled_examples). `threads` defaults to every core."""
     if samples < 1 or epochs < 1:
         raise ValueError(f"samples and epochs must be >= 1, got {samples} and {epochs}")
+    if relabel_rounds < 0:
+        raise ValueError(f"relabel_rounds must be >= 0, got {relabel_rounds}")
     if not kinds or any(kind not in NETWORK_KINDS for kind in kinds):
         raise ValueError(f"kinds must be among {', '.join(NETWORK_KINDS)}, got {kinds!r}")
     target = None if output is None else files.check_output_path(output, [".npz"])
@@ -229,6 +290,12 @@ def train(
     generation_s = time.perf_counter() - start
     if len(examples) == 0:
         raise ValueError("the optimiser found no feasible example to train on")
+    sampled = examples
+    start = time.perf_counter()
+    examples, labellers, relabelled = _relabel(
+        sampled, relabel_rounds, epochs, seed, threads, progress
+    )
+    relabelling_s = time.perf_counter() - start
 
     networks: dict[str, _core.WristNetworks] = {}
     summaries: dict[str, dict[str, Any]] = {}
@@ -241,17 +308,23 @@ def train(
         named: dict[str, _core.Mlp] = {}
         for kind_networks in networks.values():
             named.update(kind_networks.networks())
+        for r, labeller in enumerate(labellers):
+            named[f"{LABELLER_PREFIX}{r + 1}"] = labeller.networks()["single"]
         save_networks(target, named)
     if curve is not None:
         plot_loss_curves(summaries, curve)
     return TrainingResult(
         networks=networks,
         example_set=examples,
+        sampled_examples=sampled,
+        labellers=labellers,
+        relabelled=relabelled,
         examples=len(examples),
         sampled=examples.sampled,
         infeasible=examples.infeasible,
         evaluations=examples.evaluations,
         generation_s=generation_s,
+        relabelling_s=relabelling_s,
         training_s=training_s,
         summaries=summaries,
         output=target,

@@ -199,6 +199,10 @@ struct TrainOptions {
   /// Step size on the gradient of the batch's E. 0.04 is the paper's (section 6.2) for online
   /// SGD; Adam's usual value is 1e-3.
   double learning_rate = 0.04;
+  /// The step size is multiplied by this after every epoch (1: constant), in (0, 1]. On
+  /// targets with noise in them (the wrist networks' labels, README "How good") a constant
+  /// step keeps the parameters wandering at the noise's level; a decaying one lets them settle.
+  double learning_rate_decay = 1.0;
   /// Examples per update; 1 is online learning, as in the paper. The last batch of an epoch
   /// may be smaller; each batch's gradient is its mean.
   int batch_size = 1;

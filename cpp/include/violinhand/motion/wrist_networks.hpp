@@ -246,6 +246,47 @@ bool SolveTrainingFrame(FrameSolver& solver, const WristExampleOptions& options,
                         std::uint64_t random_seed, WristExample& example,
                         int* evaluations = nullptr);
 
+/// One frame's training-mode solve (SolveTrainingFrame).
+struct TrainingFrameSolve {
+  WristParameters wrist = WristParameters::Zero();  ///< position, rotation vector about R0
+  double g = 0.0;                                   ///< G there (training-mode weights)
+  bool feasible = false;
+  int evaluations = 0;  ///< evaluations of G it took
+};
+
+/// SolveTrainingFrame for each of `targets`, with each frame's hand position taken as
+/// ImpliedHandPosition (as an example's) and its starts drawn from the seed of
+/// (options.seed, seed_indices[k]), the draw CompareNetworkWrists makes for frame n with
+/// seed index n; each feasible answer then relabelled (RelabelTrainingFrame) from the
+/// prediction of each of `labellers` in turn, as train() relabels its examples. On
+/// options.threads threads; the result does not depend on them. std::invalid_argument when
+/// the sizes differ or a frame has no constrained finger.
+std::vector<TrainingFrameSolve> SolveTrainingFrames(
+    const HandModel& hand, const ViolinModel& violin, const WristExampleOptions& options,
+    const std::vector<FrameTargets>& targets, const std::vector<std::uint64_t>& seed_indices,
+    const std::vector<WristNetworks>& labellers = {}, const WristProgress& progress = {});
+
+/// Relabelling (continuation): the training-mode solve of example.targets from the wrist that
+/// `labeller` (networks trained on the examples as first made) predicts there, one start,
+/// which replaces example's wrist and G when it is feasible and of lower G. Where G has
+/// several minima of nearly the same value (bench/label_floor.py: with two fingers down the
+/// answers of two sets of four starts lie more than 3 mm apart in almost half the held-out
+/// frames), which of them the starts pick varies from one configuration to the next; a start
+/// from a smooth function of the targets picks the one near it, so the labels become more
+/// nearly a function of the targets, and each is still a minimum of G no higher than before.
+/// Returns whether it replaced them; the evaluations of G are added to `evaluations`.
+bool RelabelTrainingFrame(FrameSolver& solver, const WristNetworks& labeller,
+                          WristNetworkWorkspace& workspace, WristExample& example,
+                          int* evaluations = nullptr);
+
+/// RelabelTrainingFrame for every example, on options.threads threads (solvers built with
+/// options.wrist; the result does not depend on the thread count). Returns how many were
+/// replaced.
+int RelabelWristExamples(const HandModel& hand, const ViolinModel& violin,
+                         const WristExampleOptions& options, const WristNetworks& labeller,
+                         std::vector<WristExample>& examples, int* evaluations = nullptr,
+                         const WristProgress& progress = {});
+
 // ---------------------------------------------------------------------------------------
 // Training.
 
@@ -261,7 +302,10 @@ struct WristTrainOptions {
 
   void Validate() const;
 
-  /// Adam at 1e-3 on batches of 32, early stopping after 30 epochs without improvement.
+  /// Adam at 1e-3 on batches of 32, the step decaying by 0.99 an epoch, early stopping after
+  /// 30 epochs without improvement. The decay: on the held-out frames of bench/nn_quality.py
+  /// (every 12th) the network trained on the relabelled examples lay 4.25 mm and 3.0 degrees
+  /// from the training-mode optimiser with it, 4.50 mm and 3.4 degrees at a constant step.
   static WristTrainOptions SingleNetworkTrainOptions();
 };
 
@@ -332,6 +376,18 @@ FrameSolution SolveFrameWithNetworks(FrameSolver& solver, const WristNetworks& n
 // ---------------------------------------------------------------------------------------
 // How good: the networks against the optimiser on the frames of a piece.
 
+/// The frames of a performance that have a constrained finger: `notes` as played, drawn at
+/// `fps` for `frame_count` frames (BuildTimeline with `timeline`), the frames
+/// CompareNetworkWrists compares.
+struct ConstrainedFrames {
+  std::vector<int> frames;            ///< indices into the performance's frames, ascending
+  std::vector<FrameTargets> targets;  ///< the timeline's targets of those frames
+};
+ConstrainedFrames FramesWithConstrainedFinger(const HandModel& hand, const ViolinModel& violin,
+                                              const std::vector<FingeredNote>& notes,
+                                              int frame_count, double fps,
+                                              const TimelineOptions& timeline);
+
 /// One frame with a constrained finger, compared.
 struct NetworkWristComparison {
   int frame = 0;    ///< index into the performance's frames
@@ -341,6 +397,10 @@ struct NetworkWristComparison {
   WristParameters optimised = WristParameters::Zero();
   WristParameters training = WristParameters::Zero();
   WristParameters predicted = WristParameters::Zero();
+  /// The training-mode wrist relabelled from each labeller's prediction in turn
+  /// (RelabelTrainingFrame; `training` without labellers), as the examples of networks
+  /// trained on relabelled examples were made.
+  WristParameters relabelled = WristParameters::Zero();
   bool training_feasible = false;
   /// At the networks' wrist: IK puts every constrained pad within feasible_residual_m of its
   /// target; and the whole frame is feasible (FrameSolver's check, collisions included).
@@ -360,12 +420,12 @@ struct NetworkWristComparison {
 /// that has a constrained finger: `notes` as played (the performance's final fingering) and
 /// `poses` its per-frame poses at `fps`; the targets are the timeline's (BuildTimeline with
 /// `timeline`), the optimisation mode's G is that of `wrist`, the training mode's that of
-/// `training.wrist` (SolveTrainingFrame, seeded by the frame index). `progress` as for
-/// GenerateWristExamples.
+/// `training.wrist` (SolveTrainingFrame, seeded by the frame index), then relabelled from
+/// each of `labellers` in turn. `progress` as for GenerateWristExamples.
 std::vector<NetworkWristComparison> CompareNetworkWrists(
     const HandModel& hand, const ViolinModel& violin, const std::vector<FingeredNote>& notes,
     const std::vector<HandPose>& poses, double fps, const TimelineOptions& timeline,
     const WristOptions& wrist, const WristNetworks& networks, const WristExampleOptions& training,
-    const WristProgress& progress = {});
+    const std::vector<WristNetworks>& labellers = {}, const WristProgress& progress = {});
 
 }  // namespace violinhand
