@@ -389,15 +389,22 @@ FrameSolution FrameSolver::SolveWithWrist(const FrameTargets& targets, const Han
   WristParameters p = ToWristParameters(options_, unit);
   wrist_powell_.ftol = repair.polish_ftol;
   wrist_powell_.xtol = repair.polish_xtol;
+  // The polish and its rescue search by Press et al.'s lines as they are: frugal lines left a
+  // pad of one frame of K. 155/i 7 mm off its stop in NN mode, where these found it.
+  wrist_powell_.frugal_lines = false;
   const PowellSummary polish = MinimizeWrist(p);
   wrist_powell_.ftol = options_.powell.ftol;
   wrist_powell_.xtol = options_.powell.xtol;
   out = Complete(FromWristParameters(options_, p), polish);
-  if (out.feasible) return out;
+  if (out.feasible) {
+    wrist_powell_.frugal_lines = options_.powell.frugal_lines;
+    return out;
+  }
   // Still infeasible: the wrist lies in another valley than the one Powell went down. Solve
   // the frame as the optimisation mode does, from the previous wrist (with its restarts).
   velocity_ = velocity_before;
   out = Optimise(targets, previous, dt_s, options_.rescue_infeasible && repair.rescue_polished);
+  wrist_powell_.frugal_lines = options_.powell.frugal_lines;
   out.wrist_summary.iterations += polish.iterations;
   out.wrist_summary.evaluations += polish.evaluations;
   out.evaluations += polish.evaluations;

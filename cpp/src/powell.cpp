@@ -23,6 +23,15 @@ constexpr double kMaxExtrapolation = 100.0;
 // Floor on the parabola's denominator in bracketing (Press et al., `Bracketmethod`, TINY).
 constexpr double kTinyDenominator = 1e-20;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
+// The smallest first step along a direction, in multiples of its line's absolute tolerance:
+// a step that a bracket can still tell from 0.
+constexpr double kMinStepTolerances = 10.0;
+
+// Second divided difference through three points of a line: positive where the parabola
+// through them opens upward.
+double Curvature(double x, double fx, double w, double fw, double v, double fv) {
+  return ((fw - fx) / (w - x) - (fv - fx) / (v - x)) / (w - v);
+}
 
 std::string Text(double value) {
   char text[32];
@@ -144,15 +153,22 @@ class Minimizer {
   // Returns false if the line is empty (zero direction or a box of zero width along it).
   bool BeginLine(const double* direction, double f_point);
 
-  // Minimises along the current line, first trying the step t = 1 (the direction's length;
-  // t = -1 first when the box leaves no room ahead, and never beyond the box). If `known_f`
-  // is not NaN, it is f at t = min(1, t_high), already evaluated. Moves w_.point to the
-  // best point found, also when stopped early.
-  Stop MinimizeLine(double known_f);
+  // Minimises along the current line, first trying the step t = step > 0 (t = -step first
+  // when the box leaves no room ahead, and never beyond the box). If `known_f` is not NaN,
+  // it is f at t = min(step, t_high), already evaluated. Moves w_.point to the best point
+  // found, also when stopped early.
+  Stop MinimizeLine(double step, double known_f);
 
   // Brent's method on a bracket: x inside [a, b] with f(x) <= f at both ends, w and v the
   // two other known points (fw <= fv).
   Stop Brent(double a, double b, double x, double fx, double w, double fw, double v, double fv);
+
+  // Whether the vertex u of a parabola through x and two other points ends the line: x is
+  // the vertex of the parabola before, which opens upward, and u lies within tolerance.
+  bool ParabolasAgree(double x, double u, double curvature) const {
+    return options_.frugal_lines && x == last_vertex_ && curvature > 0.0 &&
+           std::abs(u - x) < Tolerance(x);
+  }
 
   // Moves the point to the best step seen on the current line.
   void AcceptBest() {
@@ -178,11 +194,14 @@ class Minimizer {
   double t_low_ = 0.0, t_high_ = 0.0;
   double absolute_tolerance_ = 0.0;
   double best_t_ = 0.0, best_f_ = 0.0;
+  // The last parabola vertex evaluated on the current line (NaN for none).
+  double last_vertex_ = std::numeric_limits<double>::quiet_NaN();
 };
 
 bool Minimizer::BeginLine(const double* direction, double f_point) {
   direction_ = direction;
   best_t_ = 0.0;
+  last_vertex_ = std::numeric_limits<double>::quiet_NaN();
   best_f_ = f_point;
   double length = 0.0;  // scaled infinity norm
   t_low_ = -kInfinity;
@@ -203,7 +222,7 @@ bool Minimizer::BeginLine(const double* direction, double f_point) {
   return true;
 }
 
-Stop Minimizer::MinimizeLine(double known_f) {
+Stop Minimizer::MinimizeLine(double step, double known_f) {
   // Bracketing (after Press et al., `Bracketmethod`): a, b, c along one direction with
   // f(a) >= f(b); it ends with f(b) <= f(c) (a bracket) or with c on the box (then the
   // minimum lies at c or between b and c).
@@ -213,7 +232,7 @@ Stop Minimizer::MinimizeLine(double known_f) {
     return s;
   };
   double a = 0.0, fa = best_f_;
-  double b = t_high_ > 0 ? std::min(1.0, t_high_) : std::max(-1.0, t_low_);
+  double b = t_high_ > 0 ? std::min(step, t_high_) : std::max(-step, t_low_);
   double fb = known_f;
   if (std::isnan(fb) || t_high_ <= 0) {
     if ((stop = EvaluateAt(b, &fb)) != Stop::kNone) return finish(stop);
@@ -238,9 +257,11 @@ Stop Minimizer::MinimizeLine(double known_f) {
     const double denominator =
         2.0 * std::copysign(std::max(std::abs(q - r), kTinyDenominator), q - r);
     double u = b - ((b - c) * q - (b - a) * r) / denominator;
+    if (ParabolasAgree(c, u, Curvature(c, fc, b, fb, a, fa))) return finish(Stop::kNone);
     const double u_limit = clamp_ahead(b + kMaxExtrapolation * (c - b));
     double fu;
     if ((b - u) * (u - c) > 0) {  // parabola's vertex between b and c
+      last_vertex_ = u;
       if ((stop = EvaluateAt(u, &fu)) != Stop::kNone) return finish(stop);
       if (fu < fc) {  // bracket b, u, c
         a = b, fa = fb;
@@ -252,7 +273,8 @@ Stop Minimizer::MinimizeLine(double known_f) {
         break;
       }
       u = clamp_ahead(c + kGoldenRatio * (c - b));
-    } else if ((c - u) * (u - u_limit) > 0) {         // vertex beyond c, within the limit
+    } else if ((c - u) * (u - u_limit) > 0) {  // vertex beyond c, within the limit
+      last_vertex_ = u;
     } else if ((u - u_limit) * (u_limit - c) >= 0) {  // vertex beyond the limit
       u = u_limit;
     } else {  // parabola opens downward: step by the golden ratio
@@ -309,7 +331,12 @@ Stop Minimizer::Brent(double a, double b, double x, double fx, double w, double 
       if (std::abs(p) < std::abs(0.5 * q * e_before) && p > q * (a - x) && p < q * (b - x)) {
         d = p / q;
         const double u = x + d;
-        if (u - a < tol2 || b - u < tol2) d = std::copysign(tol1, xm - x);
+        if (ParabolasAgree(x, u, Curvature(x, fx, w, fw, v, fv))) return Stop::kNone;
+        if (u - a < tol2 || b - u < tol2) {
+          d = std::copysign(tol1, xm - x);
+        } else if (std::abs(d) >= tol1) {
+          last_vertex_ = u;
+        }
         golden = false;
       }
     }
@@ -360,9 +387,13 @@ PowellSummary Minimizer::Run() {
     w_.directions.setZero();
     for (int i = 0; i < n_; ++i) w_.directions(i, i) = options_.initial_step * w_.scale[i];
   }
+  w_.steps.setOnes();
   // A run that did not converge may leave a poor set; the next warm start begins afresh.
   w_.has_directions = false;
 
+  // Whether this iteration's lines start with their direction's full length (t = 1) rather
+  // than their last step: the first, and the one that confirms a stop.
+  bool full = true;
   while (summary.iterations < options_.max_iterations) {
     w_.start = w_.point;
     const double f_start = f;
@@ -370,8 +401,10 @@ PowellSummary Minimizer::Run() {
     int largest = 0;
     for (int i = 0; i < n_; ++i) {
       if (!BeginLine(w_.directions.col(i).data(), f)) continue;
-      stop = MinimizeLine(std::numeric_limits<double>::quiet_NaN());
+      stop = MinimizeLine(full ? 1.0 : w_.steps[i], std::numeric_limits<double>::quiet_NaN());
       if (stop != Stop::kNone) return finish(stopped(stop));
+      w_.steps[i] =
+          std::min(1.0, std::max(std::abs(best_t_), kMinStepTolerances * absolute_tolerance_));
       if (f - best_f_ > largest_drop) {
         largest_drop = f - best_f_;
         largest = i;
@@ -383,9 +416,16 @@ PowellSummary Minimizer::Run() {
     if (2.0 * std::abs(f_start - f) <=
             options_.ftol * (std::abs(f_start) + std::abs(f)) + options_.ftol_absolute ||
         (w_.displacement.array() / w_.scale.array()).abs().maxCoeff() <= options_.xtol) {
-      w_.has_directions = true;
-      return finish(PowellStatus::kConverged);
+      if (full || !options_.frugal_lines) {
+        w_.has_directions = true;
+        return finish(PowellStatus::kConverged);
+      }
+      // Steps as small as the last ones may have stalled short of a lower valley farther
+      // along a line: confirm with full steps.
+      full = true;
+      continue;
     }
+    full = !options_.frugal_lines;
     // Extrapolate along the net displacement, as far as the box allows, to decide whether
     // it should join the directions (Press et al., `Powell`).
     if (!BeginLine(w_.displacement.data(), f) || !(t_high_ > 0)) continue;
@@ -400,11 +440,13 @@ PowellSummary Minimizer::Run() {
     const double test =
         2.0 * (f_start - 2.0 * f + f_extrapolated) * gain * gain - largest_drop * loss * loss;
     if (test < 0.0) {
-      stop = MinimizeLine(f_extrapolated);
+      stop = MinimizeLine(1.0, f_extrapolated);
       f = best_f_;
       if (stop != Stop::kNone) return finish(stopped(stop));
       w_.directions.col(largest) = w_.directions.col(n_ - 1);
       w_.directions.col(n_ - 1) = w_.displacement;
+      w_.steps[largest] = w_.steps[n_ - 1];
+      w_.steps[n_ - 1] = 1.0;
     } else if (f_extrapolated < f) {
       AcceptBest();  // keep the better extrapolated point even without the new direction
       f = best_f_;
@@ -419,6 +461,7 @@ void PowellWorkspace::Resize(int n) {
   if (point.size() == n) return;
   has_directions = false;
   directions.resize(n, n);
+  steps.resize(n);
   point.resize(n);
   trial.resize(n);
   start.resize(n);

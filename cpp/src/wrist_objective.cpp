@@ -100,12 +100,16 @@ PowellOptions WristOptions::DefaultPowell() {
   // steps of 2 mm and 0.02 rad, what a warm-started wrist moves between frames.
   Eigen::VectorXd scale(kWristParameterCount);
   scale << 0.01, 0.01, 0.01, 0.1, 0.1, 0.1;
-  return FrameRatePowell(std::move(scale), 0.2, 40, 3000);
+  PowellOptions powell = FrameRatePowell(std::move(scale), 0.2, 40, 3000);
+  powell.frugal_lines = true;
+  return powell;
 }
 
 PowellOptions PassiveFingerOptions::DefaultPowell() {
   // Radians, a tenth of a joint's range; first steps of 0.05 rad.
-  return FrameRatePowell(Eigen::Vector3d::Constant(0.1), 0.5, 20, 500);
+  PowellOptions powell = FrameRatePowell(Eigen::Vector3d::Constant(0.1), 0.5, 20, 500);
+  powell.frugal_lines = true;
+  return powell;
 }
 
 void PassiveFingerOptions::Validate() const {

@@ -223,6 +223,26 @@ TEST(Powell, WristLikeProblemMatchesCeres) {
   ExpectAtLeastAsLowAsCeres<6>(functor, WristLikeProblem::RestState(), options, &x);
 }
 
+TEST(Powell, FrugalLinesMatchCeres) {
+  // The same problems with the frugal line searches (PowellOptions::frugal_lines): as low as
+  // Ceres, at the same optima.
+  PowellOptions options = TightOptions();
+  options.frugal_lines = true;
+  Eigen::VectorXd x0(8), x;
+  x0 << -1.2, 1.0, -1.2, 1.0, -1.2, 1.0, -1.2, 1.0;
+  ExpectAtLeastAsLowAsCeres<8>(Rosenbrock<8>(), x0, options, &x);
+  EXPECT_LT((x - Eigen::VectorXd::Ones(8)).cwiseAbs().maxCoeff(), 1e-5);
+  const RotatedQuadratic<12> quadratic(1e4, 3);
+  ExpectAtLeastAsLowAsCeres<12>(quadratic, Eigen::VectorXd::Zero(12), options, &x);
+  EXPECT_LT((x - quadratic.c).norm(), 1e-6);
+  const PenalisedQuadratic<6> penalised;
+  ExpectAtLeastAsLowAsCeres<6>(penalised, Eigen::VectorXd::Zero(6), options, &x);
+  for (int j = 0; j < 2; ++j) EXPECT_GT(penalised.g.row(j).dot(x), penalised.h[j]);
+  const WristLikeFunctor wrist{WristLikeProblem(1, WristLikeProblem::RestState())};
+  options.scale = WristLikeProblem::Scale();
+  ExpectAtLeastAsLowAsCeres<6>(wrist, WristLikeProblem::RestState(), options, &x);
+}
+
 TEST(Powell, DefaultOptionsOnAWarmStartedWristFrame) {
   // The use it is built for: a frame warm-started from the previous one's optimum, default
   // tolerances. Within ftol of the tight optimum, in a few hundred evaluations.

@@ -7,7 +7,15 @@
 // would make the set degenerate (Powell 1964's test as stated by Press et al.). Each line
 // minimisation brackets the minimum (golden-ratio expansion with parabolic extrapolation)
 // and then refines it by Brent's method (parabolic interpolation, golden-section fallback;
-// Brent 1973, "Algorithms for Minimization without Derivatives", ch. 5).
+// Brent 1973, "Algorithms for Minimization without Derivatives", ch. 5). Two departures,
+// with PowellOptions::frugal_lines, save evaluations. A line ends once the parabola through
+// its three best points puts its vertex within the line's tolerance of the best point when
+// that point is itself the vertex of the parabola before (two parabolas agree), instead of
+// evaluating the function a tolerance away on either side. And the first iteration's lines start with a step of their
+// direction's length, the later ones with the size of the last step taken along their
+// direction (at most that length); since such small steps explore less, only an iteration
+// of full steps may end the run: one of remembered steps that meets the stopping test is
+// followed by one of full steps, which ends the run if it meets the test too.
 //
 // Written for the wrist optimisation, which minimises a 6-12 dimensional state many times a
 // second, each time warm-started from the previous frame: the objective is called through a
@@ -43,14 +51,16 @@ struct PowellOptions {
   /// Typical size of each coordinate, (n,) in the coordinate's own unit, all > 0; empty
   /// means 1 for every coordinate.
   Eigen::VectorXd scale;
-  /// Converged when one iteration (n line minimisations) lowers f from f0 to f1 with
+  /// Converged when an iteration (n line minimisations; of full steps with frugal_lines)
+  /// lowers f from f0 to f1 with
   ///   2 |f0 - f1| <= ftol (|f0| + |f1|) + ftol_absolute.
   double ftol = 1e-8;
   /// The absolute term of the ftol test, so that a minimum value of 0 can be met
   /// (1e-20 as in scipy.optimize's Powell).
   double ftol_absolute = 1e-20;
-  /// Converged when one iteration moves every coordinate by at most xtol * scale[i]. Also
-  /// the absolute resolution of each line minimisation, in scaled units. Must be > 0.
+  /// Converged when an iteration (of full steps with frugal_lines) moves every coordinate
+  /// by at most xtol * scale[i]. Also the absolute resolution of each line minimisation, in
+  /// scaled units. Must be > 0.
   double xtol = 1e-6;
   /// Relative resolution of each line minimisation: the minimum along a line at step t is
   /// located to within line_tolerance |t| + xtol (scaled units). Values below the square
@@ -61,6 +71,12 @@ struct PowellOptions {
   /// used). For a sequence of similar problems, such as the wrist frame after frame, the
   /// previous set is already nearly conjugate and the method needs fewer iterations.
   bool warm_start_directions = false;
+  /// The two departures from Press et al. described at the top of this file: lines that end
+  /// when two parabolas agree and, after the first iteration, start from the last step along
+  /// their direction, a run ending only after an iteration of full steps. Fewer evaluations
+  /// (the wrist objective's 620 -> 303 on bench/compare.py's frame), but another path through
+  /// a function with many valleys, so off by default.
+  bool frugal_lines = false;
   /// Upper bound on iterations (each n line minimisations and at most one more).
   int max_iterations = 200;
   /// Upper bound on objective evaluations, including the one at the starting point; >= 1.
@@ -89,6 +105,10 @@ struct PowellWorkspace {
   void Resize(int n);
 
   Eigen::MatrixXd directions;    ///< (n, n), search directions as columns
+  /// (n,), the first trial step along each direction, in units of its column: the size of
+  /// the last step its line minimisation took in this call (1, the column's length, before
+  /// the first).
+  Eigen::VectorXd steps;
   Eigen::VectorXd point;         ///< (n,), current best point
   Eigen::VectorXd trial;         ///< (n,), the point handed to the objective
   Eigen::VectorXd start;         ///< (n,), point at the start of the iteration
