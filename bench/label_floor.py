@@ -199,44 +199,57 @@ def main() -> None:
         },
     }
     args.output.write_text(json.dumps(report, indent=2) + "\n")
+    print_report(report)
 
+
+def print_table(header: str, rows: list[str]) -> None:
+    """A Markdown table: `header` (its cells between bars) and one line per row."""
+    print(f"| {header} |")
+    print("|---" * header.count("|") + "|---|")
+    for row in rows:
+        print(f"| {row} |")
+
+
+def print_report(report: dict[str, Any]) -> None:
+    """The report as main() wrote it, as two Markdown tables."""
     print(
-        f"{report['frames']} held-out frames (every {args.stride}th), labels feasible in "
+        f"{report['frames']} held-out frames (every {report['stride']}th), labels feasible in "
         f"{100 * report['labels_feasible_share']:.1f} %"
     )
     print()
-    print(
-        "| answers vs answers | frames | position mean / median / p95 | orientation mean / "
-        "median / p95 | > 3 mm apart | G - labels' G, median | lower G |"
+    rows = [
+        (f"{name}, {group}", r)
+        for name, by in report["variants"].items()
+        for group, r in by.items()
+    ]
+    spread_rows = []
+    for label, r in rows:
+        position = " / ".join(f"{v:.1f}" for v in r["position_mm"])
+        orientation = " / ".join(f"{v:.1f}" for v in r["orientation_deg"])
+        spread_rows.append(
+            f"{label} | {r['frames']} | {position} mm | {orientation} deg | "
+            f"{100 * r['apart_share']:.1f} % | {r['g_difference_median']:.2g} "
+            f"(labels' {r['g_labels_median']:.3g}) | {100 * r['lower_g_share']:.0f} %"
+        )
+    print_table(
+        "answers vs answers | frames | position mean / median / p95 | orientation mean / "
+        "median / p95 | > 3 mm apart | G - labels' G, median | lower G",
+        spread_rows,
     )
-    print("|---|---|---|---|---|---|---|")
-    for name, by_group in report["variants"].items():
-        for group, r in by_group.items():
-            position = " / ".join(f"{v:.1f}" for v in r["position_mm"])
-            orientation = " / ".join(f"{v:.1f}" for v in r["orientation_deg"])
-            print(
-                f"| {name}, {group} | {r['frames']} | {position} mm | {orientation} deg | "
-                f"{100 * r['apart_share']:.1f} % | {r['g_difference_median']:.2g} "
-                f"(labels' {r['g_labels_median']:.3g}) | {100 * r['lower_g_share']:.0f} % |"
-            )
     print()
-    print(
-        "| more than 3 mm apart | frames | G labels / other, median | relative difference | "
-        "G at the midpoint, median | midpoint / higher end, median | midpoint above both |"
+    print_table(
+        "more than 3 mm apart | frames | G labels / other, median | relative difference | "
+        "G at the midpoint, median | midpoint / higher end, median | midpoint above both",
+        [
+            f"{label} | {a['frames']} | "
+            f"{a['g_labels_median']:.3g} / {a['g_other_median']:.3g} | "
+            f"{100 * a['relative_g_difference_median']:.1f} % | "
+            f"{a['midpoint_g_median']:.3g} | {a['midpoint_rise_over_ends_median']:.2f} | "
+            f"{100 * a['midpoint_above_both_share']:.0f} %"
+            for label, r in rows
+            if (a := r.get("apart")) is not None
+        ],
     )
-    print("|---|---|---|---|---|---|---|")
-    for name, by_group in report["variants"].items():
-        for group, r in by_group.items():
-            if "apart" not in r:
-                continue
-            a = r["apart"]
-            print(
-                f"| {name}, {group} | {a['frames']} | "
-                f"{a['g_labels_median']:.3g} / {a['g_other_median']:.3g} | "
-                f"{100 * a['relative_g_difference_median']:.1f} % | "
-                f"{a['midpoint_g_median']:.3g} | {a['midpoint_rise_over_ends_median']:.2f} | "
-                f"{100 * a['midpoint_above_both_share']:.0f} % |"
-            )
     print(
         "\nevaluations of G per frame: "
         + ", ".join(f"{name} {v:.0f}" for name, v in report["evaluations_per_frame"].items())
