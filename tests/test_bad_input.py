@@ -1069,6 +1069,11 @@ def test_animate_checks_its_output_before_reading_the_score(
 SHORT_PIECE = Score.from_notes(
     [55, 57, 59, 60, 62, 60, 59, 57] * 8, np.arange(64) * 0.5, np.full(64, 0.5), tempo=120
 )
+# For the tests that interrupt from outside: long enough (128 s of music, seconds of CPU in the
+# optimisation mode) that the signal lands while the synthesis runs even on a loaded machine.
+LONG_PIECE = Score.from_notes(
+    [55, 57, 59, 60, 62, 60, 59, 57] * 32, np.arange(256) * 0.5, np.full(256, 0.5), tempo=120
+)
 
 
 def test_an_interrupt_from_the_progress_report_stops_animate_and_leaves_no_file(
@@ -1115,7 +1120,7 @@ def test_ctrl_c_stops_the_synthesis_within_a_few_frames(monkeypatch: pytest.Monk
     thread.start()
     try:
         with pytest.raises(KeyboardInterrupt):
-            violinhand.animate(SHORT_PIECE, fps=60)
+            violinhand.animate(LONG_PIECE, fps=60, mode="optimize")
     finally:
         thread.join()
     frames = next(iter(reports.values()))
@@ -1124,11 +1129,21 @@ def test_ctrl_c_stops_the_synthesis_within_a_few_frames(monkeypatch: pytest.Monk
 
 def test_ctrl_c_stops_the_animate_command_with_status_130_and_no_file(tmp_path: Path) -> None:
     score = tmp_path / "scales.musicxml"
-    violinhand.finger(SHORT_PIECE).write_musicxml(score)
+    violinhand.finger(LONG_PIECE).write_musicxml(score)
     output = tmp_path / "scales.usda"
     script = Path(sys.executable).with_name("violinhand")
     process = subprocess.Popen(
-        [str(script), "animate", str(score), "-o", str(output), "--fps", "60"],
+        [
+            str(script),
+            "animate",
+            str(score),
+            "-o",
+            str(output),
+            "--fps",
+            "60",
+            "--mode",
+            "optimize",
+        ],
         stderr=subprocess.PIPE,
         stdout=subprocess.PIPE,
     )
