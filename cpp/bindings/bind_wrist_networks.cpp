@@ -409,6 +409,9 @@ void BindWristNetworks(py::module_& m) {
           "polish_xtol", [](const NetworkWristOptions& o) { return o.repair.polish_xtol; },
           [](NetworkWristOptions& o, double v) { o.repair.polish_xtol = v; },
           "Powell's tolerance on the scaled wrist for the polish.")
+      .def_readwrite("hold_or_solve_infeasible", &NetworkWristOptions::hold_or_solve_infeasible,
+                     "A frame still infeasible after the repair: try the wrist of the frame "
+                     "before moved onto the stops, then the optimisation mode's solve.")
       .def("validate", &NetworkWristOptions::Validate,
            "Raise ValueError naming the first bad setting.");
 

@@ -239,10 +239,15 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
     FrameSolution solution =
         SolveFrameWithNetworks(solver, *networks, workspace, options.networks, targets, previous,
                                dt, options.wrist_top_turn_rate_rad_s, &info);
-    *source = !info.predicted       ? WristSource::kRestDrift
-              : info.polished         ? WristSource::kPolished
-              : info.reach_steps > 0 ? WristSource::kReached
-                                      : WristSource::kNetworks;
+    if (!info.predicted) {
+      *source = WristSource::kRestDrift;
+    } else if (info.polished) {
+      *source = WristSource::kPolished;
+    } else if (info.held || info.reach_steps > 0) {
+      *source = WristSource::kReached;
+    } else {
+      *source = WristSource::kNetworks;
+    }
     return solution;
   };
 
@@ -428,29 +433,45 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
     // NN mode: where the polish of the networks' wrist still lies beyond the top speeds
     // (the networks led the hand to a pose from which the stop lies far, and no approach
     // from the frames before gets there), the hand goes toward it no faster than it can: as
-    // far as the sounding fingers keep their stops, or all the way when none does.
+    // far as leaves the frame feasible; where no share does, as far as the sounding fingers
+    // keep their stops, or all the way when none does. (Feasibility first: with networks
+    // retrained by today's recipe, K. 155/i bars 1-16 at 60 fps, the farthest share that kept
+    // the sounding index and middle fingers on their stops pressed their bones 1-4 mm apart,
+    // where a shorter step kept them apart.)
     const double jump = n > 0 ? overspeed(p.poses[n - 1].wrist, solution.pose.wrist) : 0.0;
     if (networks && jump > 1.0) {
       const WristState from = p.poses[n - 1].wrist, to = solution.pose.wrist;
+      // Each share is tried from the solver's state as frame n's own solve left it.
+      const FrameSolver::Carried carried = solver.carried();
       const auto toward = [&](double share) {
+        solver.Restore(carried);
         const double u = share * kApproachSpeedShare / jump;
         WristState wrist;
         wrist.position = from.position + u * (to.position - from.position);
         wrist.orientation = glm::slerp(from.orientation, to.orientation, u);
         return solver.SolveWithWrist(targets, previous, dt, wrist);
       };
-      bool sounding_on_stops = false;
+      const auto sounding_on_stops = [&](const FrameSolution& s) {
+        for (int f = 0; f < kFingerCount; ++f) {
+          if (targets.state[f] == FingerState::kSound &&
+              glm::length(s.pad_point[f] - targets.target[f]) >
+                  options.wrist.feasible_residual_m) {
+            return false;
+          }
+        }
+        return true;
+      };
+      double fallback = kTowardShares[0];
+      bool sounding_found = false;
       for (const double share : kTowardShares) {
         solution = toward(share);
-        sounding_on_stops = true;
-        for (int f = 0; f < kFingerCount; ++f) {
-          sounding_on_stops &= targets.state[f] != FingerState::kSound ||
-                               glm::length(solution.pad_point[f] - targets.target[f]) <=
-                                   options.wrist.feasible_residual_m;
+        if (solution.feasible) break;
+        if (!sounding_found && sounding_on_stops(solution)) {
+          sounding_found = true;
+          fallback = share;
         }
-        if (sounding_on_stops) break;
       }
-      if (!sounding_on_stops) solution = toward(kTowardShares[0]);
+      if (!solution.feasible) solution = toward(fallback);
       source = WristSource::kApproaching;
     }
     // The optimisation mode: a wrist that no approach brings within the top speeds lies where

@@ -697,9 +697,38 @@ FrameSolution SolveFrameWithNetworks(FrameSolver& solver, const WristNetworks& n
     wrist = FromWristParameters(
         wrist_options, rest + (from - rest) * std::exp(-dt_s / options.rest_time_constant_s));
   }
+  // Each fallback starts from the solver's state as it was before the frame.
+  const FrameSolver::Carried before = solver.carried();
   FrameSolution solution =
       solver.SolveWithWrist(targets, previous, dt_s, wrist, options.repair, &frame.reach_steps);
   frame.polished = solution.wrist_summary.evaluations > 0;
+  if (!solution.feasible && frame.predicted && options.hold_or_solve_infeasible) {
+    const FrameSolver::Carried after = solver.carried();
+    int evaluations = solution.evaluations;
+    WristRepair steps_only = options.repair;
+    steps_only.polish_infeasible = false;
+    int held_steps = 0;
+    solver.Restore(before);
+    FrameSolution fallback =
+        solver.SolveWithWrist(targets, previous, dt_s, previous.wrist, steps_only, &held_steps);
+    evaluations += fallback.evaluations;
+    if (fallback.feasible) {
+      frame.held = true;
+      frame.polished = false;
+      frame.reach_steps = held_steps;
+    } else {
+      solver.Restore(before);
+      fallback = solver.Solve(targets, previous, dt_s);
+      evaluations += fallback.evaluations;
+      frame.polished |= fallback.feasible;
+    }
+    if (fallback.feasible) {
+      solution = fallback;
+    } else {
+      solver.Restore(after);
+    }
+    solution.evaluations = evaluations;
+  }
   if (info) *info = frame;
   return solution;
 }

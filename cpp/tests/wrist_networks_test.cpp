@@ -659,6 +659,7 @@ TEST(NetworkMode, APolishFromTheNetworksWristReachesAStopTheyMiss) {
   ASSERT_TRUE(frame.optimised.feasible);
   NetworkWristOptions options;
   options.repair = WristRepair();  // neither reach steps nor polish
+  options.hold_or_solve_infeasible = false;
   NetworkFrameInfo info;
   const FrameSolution raw = frame.Solve(solver, options, &info);
   EXPECT_FALSE(raw.feasible);
@@ -699,9 +700,65 @@ TEST(NetworkMode, ReachStepsMoveTheNetworksWristOntoTheStopsWithoutPowell) {
   }
   EXPECT_LT(glm::distance(reached.pose.wrist.position, frame.previous.wrist.position), 0.03);
   options.repair = WristRepair();
+  options.hold_or_solve_infeasible = false;
   const FrameSolution raw = frame.Solve(solver, options, &info);
   EXPECT_FALSE(raw.feasible);
   EXPECT_LT(reached.g, raw.g);
+}
+
+// Networks that put the wrist 3 cm too close to the fingerboard, the frame before at the
+// optimiser's wrist and a hand fast enough to get to theirs in one frame: their wrist
+// presses a knuckle into the instrument, and with nothing else to repair it the hand holds
+// the wrist of the frame before, where the stops are reached and nothing collides.
+TEST(NetworkMode, AFrameLeftInfeasibleHoldsTheWristOfTheFrameBefore) {
+  Fixture fx;
+  HandModel fast = fx.hand;
+  fast.wrist_top_speed_mps = 10.0;
+  FrameSolver solver(fast, fx.violin, fx.options);
+  OffsetNetworksFrame frame = OffsetNetworks(fx, solver, -0.03);
+  frame.previous = frame.optimised.pose;
+  NetworkWristOptions options;
+  options.repair = WristRepair();  // neither reach steps nor polish
+  options.hold_or_solve_infeasible = false;
+  NetworkFrameInfo info;
+  const FrameSolution raw = frame.Solve(solver, options, &info);
+  ASSERT_FALSE(raw.feasible);
+  options.hold_or_solve_infeasible = true;
+  const FrameSolution held = frame.Solve(solver, options, &info);
+  EXPECT_TRUE(info.held);
+  EXPECT_FALSE(info.polished);
+  EXPECT_TRUE(held.feasible);
+  EXPECT_EQ(held.pose.wrist.position, frame.previous.wrist.position);
+  // (normalised again: to rounding)
+  EXPECT_NEAR(std::abs(glm::dot(held.pose.wrist.orientation, frame.previous.wrist.orientation)),
+              1.0, 1e-14);
+  HandData data;
+  ForwardKinematics(fx.hand, held.pose, data);
+  for (int f : {0, 2}) EXPECT_LE(glm::distance(data.pad_point[f], frame.targets.target[f]), 0.0005);
+}
+
+// The same networks with the frame before at their own wrist: holding it collides as well,
+// so the frame is solved as in the optimisation mode, onto both stops and to a lower G.
+TEST(NetworkMode, AFrameLeftInfeasibleWhereTheFrameBeforeWasTooIsSolved) {
+  Fixture fx;
+  FrameSolver solver(fx.hand, fx.violin, fx.options);
+  OffsetNetworksFrame frame = OffsetNetworks(fx, solver, -0.03);
+  NetworkWristOptions options;
+  options.repair = WristRepair();
+  options.hold_or_solve_infeasible = false;
+  NetworkFrameInfo info;
+  const FrameSolution raw = frame.Solve(solver, options, &info);
+  ASSERT_FALSE(raw.feasible);
+  options.hold_or_solve_infeasible = true;
+  const FrameSolution solved = frame.Solve(solver, options, &info);
+  EXPECT_FALSE(info.held);
+  EXPECT_TRUE(info.polished);
+  EXPECT_TRUE(solved.feasible);
+  EXPECT_GT(solved.evaluations, 0);
+  HandData data;
+  ForwardKinematics(fx.hand, solved.pose, data);
+  for (int f : {0, 2}) EXPECT_LE(glm::distance(data.pad_point[f], frame.targets.target[f]), 0.0005);
+  EXPECT_LT(solved.g, raw.g);
 }
 
 }  // namespace

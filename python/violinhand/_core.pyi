@@ -1382,6 +1382,14 @@ class NetworkWristOptions:
         Raise ValueError naming the first bad setting.
         """
     @property
+    def hold_or_solve_infeasible(self) -> bool:
+        """
+        A frame still infeasible after the repair: try the wrist of the frame before moved onto the stops, then the optimisation mode's solve.
+        """
+    @hold_or_solve_infeasible.setter
+    def hold_or_solve_infeasible(self, arg0: bool) -> None:
+        ...
+    @property
     def polish_ftol(self) -> float:
         """
         Powell's relative tolerance on G for the polish.

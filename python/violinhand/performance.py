@@ -41,10 +41,12 @@ __all__ = ["FINGER_STATES", "WRIST_SOURCES", "Performance", "PerformanceNotes"]
 
 FINGER_STATES = ("idle", "pre_fly", "push", "sound", "pull", "post_fly")
 # Where a frame's wrist came from (C++ WristSource): Powell on G; the wrist networks; the
-# networks', polished by Powell where they left a stop out of reach; NN mode's drift to the
-# rest pose with no finger on the string; solved again on the way to a jump of the wrist;
-# the networks', moved onto the stops they left out of reach; the optimisation mode's wrist
-# held to the top speeds where no approach got there in time.
+# networks', polished by Powell where they left a stop out of reach (or solved as in the
+# optimisation mode where that stayed infeasible); NN mode's drift to the rest pose with no
+# finger on the string; solved again on the way to a jump of the wrist; the networks' (or
+# the frame before's, where theirs stayed infeasible), moved onto the stops they left out of
+# reach; the optimisation mode's wrist held to the top speeds where no approach got there in
+# time.
 WRIST_SOURCES = (
     "optimised",
     "networks",

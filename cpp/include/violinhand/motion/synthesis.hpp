@@ -73,10 +73,15 @@ using SynthesisProgress = std::function<void(int done, int total)>;
 enum class WristSource : int {
   kOptimised = 0,    ///< Powell on G (the optimisation mode)
   kNetworks = 1,     ///< the wrist networks (NN mode)
-  kPolished = 2,     ///< the networks', infeasible there, then Powell on G from it
+  /// The networks', infeasible there, then Powell on G from it (or, where that stays
+  /// infeasible, the optimisation mode's solve: NetworkWristOptions::hold_or_solve_infeasible)
+  kPolished = 2,
   kRestDrift = 3,    ///< NN mode with no constrained finger: drifting to the rest pose
   kApproaching = 4,  ///< on the way to a wrist beyond the top speeds, solved again
-  kReached = 5,      ///< the networks', moved onto the stops (WristRepair::reach_iterations)
+  /// The networks' (or, where they stay infeasible, the frame before's:
+  /// NetworkWristOptions::hold_or_solve_infeasible), moved onto the stops
+  /// (WristRepair::reach_iterations)
+  kReached = 5,
   /// The optimisation mode's wrist beyond the top speeds that no approach from the frames
   /// before reached: the wrist on its way there as fast as the hand goes, the fingers solved
   /// for it (a finger may then reach its stop late).

@@ -344,6 +344,15 @@ struct NetworkWristOptions {
   /// Powell search from there (G with the shift term from the previous frame, as in the
   /// optimisation mode).
   WristRepair repair = DefaultRepair();
+  /// Where the frame is still infeasible after the repair (a finger in the instrument or
+  /// pressing a neighbour's bone that the polish and the solve after it left): the hand
+  /// holds the wrist of the frame before, moved onto the stops by the reach steps, and if
+  /// that is infeasible too, the frame is solved as in the optimisation mode with its rescue
+  /// search (FrameSolver::Solve from the frame before); the first of them that is feasible
+  /// replaces the frame. On the whole first violin part of Mozart's K. 155 at 60 fps with
+  /// the shipped networks: 13 -> 7 infeasible frames of 17,106 (a pre-flying little finger
+  /// 3.2 mm inside the instrument in bars 1-16 among those made feasible), 8 % more CPU time.
+  bool hold_or_solve_infeasible = true;
 
   static WristRepair DefaultRepair();
 
@@ -355,7 +364,8 @@ struct NetworkFrameInfo {
   int member = -1;         ///< member of the paper's set used, -1: no constrained finger
   bool predicted = false;  ///< the networks gave the wrist (false: held or drifting)
   int reach_steps = 0;     ///< Gauss-Newton steps that moved the wrist onto the stops
-  bool polished = false;   ///< the Powell polish ran
+  bool polished = false;   ///< the Powell polish ran, or the frame was solved by Powell
+  bool held = false;       ///< the wrist of the frame before, moved onto the stops
 };
 
 /// NN mode's solve of one frame: the wrist from the networks, or drifting to the rest pose
@@ -364,8 +374,9 @@ struct NetworkFrameInfo {
 /// orientations; SynthesisOptions::wrist_top_turn_rate_rad_s), since the networks jump when
 /// the constrained set changes. Then FrameSolver::SolveWithWrist (IK of the active fingers,
 /// passive fingers, G's terms, feasibility) with options.repair for a wrist that leaves a
-/// stop out of reach. `networks` must have been trained with the solver's
-/// WristOptions' reference orientation.
+/// stop out of reach, and options.hold_or_solve_infeasible for a frame that stays
+/// infeasible. `networks` must have been trained with the solver's WristOptions' reference
+/// orientation.
 FrameSolution SolveFrameWithNetworks(FrameSolver& solver, const WristNetworks& networks,
                                      WristNetworkWorkspace& workspace,
                                      const NetworkWristOptions& options,
