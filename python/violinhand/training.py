@@ -49,9 +49,10 @@ __all__ = [
 
 NETWORK_KINDS = ("paper_set", "single")
 # The kind animate() uses by default: the paper's set. The single network lies nearer the
-# optimiser on bench/nn_quality.py's held-out frames (README, "How good": 5.2 against 5.8 mm
-# for the shipped weights, 4.5 against 5.7 mm retrained), but NN mode with it leaves more of
-# them infeasible (25 against 10; 16 against 10 retrained) and runs slower.
+# training-mode optimiser in position on bench/nn_quality.py's held-out frames (README, "How
+# good": 4.1 against 5.7 mm for the shipped weights), but not in orientation (2.7 against 2.5
+# degrees), and NN mode with it leaves more of them infeasible (8 against 5) and a sounding
+# pad off its stop on the whole K. 155/i part.
 DEFAULT_KIND = "paper_set"
 # Hidden layers of the single network: two of 64 tanh units (beyond the paper, sections 6.3
 # and 11), some forty times the paper set's weights and still a few microseconds a frame.
