@@ -706,6 +706,33 @@ TEST(NetworkMode, ReachStepsMoveTheNetworksWristOntoTheStopsWithoutPowell) {
   EXPECT_LT(reached.g, raw.g);
 }
 
+// A frame with nothing to repair the networks' wrist, without NN mode's fallback for a frame
+// left infeasible (`raw`) and with it; `info` is the latter's.
+struct FallbackFrames {
+  FrameSolution raw, fallback;
+};
+FallbackFrames WithAndWithoutFallback(FrameSolver& solver, OffsetNetworksFrame& frame,
+                                      NetworkFrameInfo* info) {
+  NetworkWristOptions options;
+  options.repair = WristRepair();  // neither reach steps nor polish
+  options.hold_or_solve_infeasible = false;
+  FallbackFrames out;
+  out.raw = frame.Solve(solver, options, info);
+  options.hold_or_solve_infeasible = true;
+  out.fallback = frame.Solve(solver, options, info);
+  return out;
+}
+
+// Whether the frame's two constrained pads lie on their stops at `pose` (forward kinematics).
+bool PadsOnStops(const HandModel& hand, const OffsetNetworksFrame& frame, const HandPose& pose) {
+  HandData data;
+  ForwardKinematics(hand, pose, data);
+  for (int f : {0, 2}) {
+    if (glm::distance(data.pad_point[f], frame.targets.target[f]) > 0.0005) return false;
+  }
+  return true;
+}
+
 // Networks that put the wrist 3 cm too close to the fingerboard, the frame before at the
 // optimiser's wrist and a hand fast enough to get to theirs in one frame: their wrist
 // presses a knuckle into the instrument, and with nothing else to repair it the hand holds
@@ -717,24 +744,18 @@ TEST(NetworkMode, AFrameLeftInfeasibleHoldsTheWristOfTheFrameBefore) {
   FrameSolver solver(fast, fx.violin, fx.options);
   OffsetNetworksFrame frame = OffsetNetworks(fx, solver, -0.03);
   frame.previous = frame.optimised.pose;
-  NetworkWristOptions options;
-  options.repair = WristRepair();  // neither reach steps nor polish
-  options.hold_or_solve_infeasible = false;
   NetworkFrameInfo info;
-  const FrameSolution raw = frame.Solve(solver, options, &info);
-  ASSERT_FALSE(raw.feasible);
-  options.hold_or_solve_infeasible = true;
-  const FrameSolution held = frame.Solve(solver, options, &info);
+  const FallbackFrames s = WithAndWithoutFallback(solver, frame, &info);
+  ASSERT_FALSE(s.raw.feasible);
   EXPECT_TRUE(info.held);
   EXPECT_FALSE(info.polished);
-  EXPECT_TRUE(held.feasible);
-  EXPECT_EQ(held.pose.wrist.position, frame.previous.wrist.position);
+  EXPECT_TRUE(s.fallback.feasible);
+  EXPECT_EQ(s.fallback.pose.wrist.position, frame.previous.wrist.position);
   // (normalised again: to rounding)
-  EXPECT_NEAR(std::abs(glm::dot(held.pose.wrist.orientation, frame.previous.wrist.orientation)),
-              1.0, 1e-14);
-  HandData data;
-  ForwardKinematics(fx.hand, held.pose, data);
-  for (int f : {0, 2}) EXPECT_LE(glm::distance(data.pad_point[f], frame.targets.target[f]), 0.0005);
+  EXPECT_NEAR(
+      std::abs(glm::dot(s.fallback.pose.wrist.orientation, frame.previous.wrist.orientation)),
+      1.0, 1e-14);
+  EXPECT_TRUE(PadsOnStops(fx.hand, frame, s.fallback.pose));
 }
 
 // The same networks with the frame before at their own wrist: holding it collides as well,
@@ -743,22 +764,15 @@ TEST(NetworkMode, AFrameLeftInfeasibleWhereTheFrameBeforeWasTooIsSolved) {
   Fixture fx;
   FrameSolver solver(fx.hand, fx.violin, fx.options);
   OffsetNetworksFrame frame = OffsetNetworks(fx, solver, -0.03);
-  NetworkWristOptions options;
-  options.repair = WristRepair();
-  options.hold_or_solve_infeasible = false;
   NetworkFrameInfo info;
-  const FrameSolution raw = frame.Solve(solver, options, &info);
-  ASSERT_FALSE(raw.feasible);
-  options.hold_or_solve_infeasible = true;
-  const FrameSolution solved = frame.Solve(solver, options, &info);
+  const FallbackFrames s = WithAndWithoutFallback(solver, frame, &info);
+  ASSERT_FALSE(s.raw.feasible);
   EXPECT_FALSE(info.held);
   EXPECT_TRUE(info.polished);
-  EXPECT_TRUE(solved.feasible);
-  EXPECT_GT(solved.evaluations, 0);
-  HandData data;
-  ForwardKinematics(fx.hand, solved.pose, data);
-  for (int f : {0, 2}) EXPECT_LE(glm::distance(data.pad_point[f], frame.targets.target[f]), 0.0005);
-  EXPECT_LT(solved.g, raw.g);
+  EXPECT_TRUE(s.fallback.feasible);
+  EXPECT_GT(s.fallback.evaluations, 0);
+  EXPECT_TRUE(PadsOnStops(fx.hand, frame, s.fallback.pose));
+  EXPECT_LT(s.fallback.g, s.raw.g);
 }
 
 }  // namespace
