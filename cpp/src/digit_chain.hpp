@@ -16,6 +16,7 @@
 #include <cmath>
 
 #include "violinhand/hand.hpp"
+#include "violinhand/ik.hpp"
 
 namespace violinhand::internal {
 
@@ -85,6 +86,15 @@ void EvaluatePlanarDigit(const DigitModel& digit, const T& flexion1, const T& ab
   }
   EvaluatePlanarDigit(digit, cosines, sines, c);
 }
+
+/// SolveDigitIkInBase from a prepared start that also gives, when the solve moved from the
+/// start, the cosines and sines of the solution's ChainAngles (kChainAngleCount each, into
+/// `cosines` and `sines` if not null): the values the forward kinematics would work out for
+/// those angles, which the solve worked out at its last step. Left as they were when no step
+/// was taken (the solution is the start).
+IkSummary SolveDigitIkInBase(const DigitModel& digit, const glm::dvec3& target_in_base,
+                             const IkOptions& options, const IkStart& start,
+                             std::array<double, 3>& free_angles, double* cosines, double* sines);
 
 /// Pad point of `digit` in its base frame for free angles (flexion 1, abduction 1, flexion 2),
 /// flexion 3 coupled to flexion 2. Metres.

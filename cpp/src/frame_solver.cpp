@@ -75,6 +75,11 @@ FrameSolver::FrameSolver(const HandModel& hand, const ViolinModel& violin,
     p.lower = Eigen::Vector3d(d.flexion1.min_rad, d.abduction1.min_rad, d.flexion2.min_rad);
     p.upper = Eigen::Vector3d(d.flexion1.max_rad, d.abduction1.max_rad, d.flexion2.max_rad);
   }
+  joint_test_ = MakeClearanceTest(options_.finger_radius_m, options_.joint_clearance_m);
+  for (int f = 0; f < kFingerCount; ++f) {
+    base_rotation_[f] = glm::mat3_cast(hand_.digits[f].base_orientation);
+    tip_test_[f] = MakeClearanceTest(hand_.digits[f].pad_radius_m, options_.tip_clearance_m);
+  }
   passive_workspace_.Resize(kFreeAnglesPerDigit);
   passive_x_.resize(kFreeAnglesPerDigit);
 }
@@ -136,7 +141,7 @@ void FrameSolver::BeginFrame(const FrameTargets& targets, const HandPose& previo
       std::array<double, 3> start{previous.angles[f][0], previous.angles[f][1],
                                   previous.angles[f][2]};
       SolveFingerIk(hand_, previous.wrist, f, targets.target[f], options_.ik, start);
-      ik_start_[f] = PrepareIkStart(hand_.digits[f], start);
+      SetIkStart(f, start);
     }
   }
   pose_.angles[kThumb] = previous.angles[kThumb];
@@ -355,7 +360,7 @@ int FrameSolver::ReachStops(const WristRepair& repair, WristState& wrist) {
   }
   // The completion's IK starts where the steps left each constrained finger.
   for (int f = 0; f < kFingerCount; ++f) {
-    if (targets_.pad_constrained[f]) ik_start_[f] = PrepareIkStart(hand_.digits[f], angles[f]);
+    if (targets_.pad_constrained[f]) SetIkStart(f, angles[f]);
   }
   return step;
 }

@@ -65,6 +65,9 @@ struct Point {
   double arm2_u = 0.0, arm2_w = 0.0;
   double distal_u = 0.0, distal_w = 0.0;
   double cos_abduction = 1.0, sin_abduction = 0.0;
+  // The cosines and sines of the chain's angles at q (digit_chain.hpp's ChainAngles); not
+  // set at a prepared start.
+  double cosines[internal::kChainAngleCount], sines[internal::kChainAngleCount];
 };
 
 // Residual and Jacobian from one pass of the planar chain, its cosines and sines in one
@@ -76,12 +79,11 @@ struct Point {
 // differentiation of the chain (the tests hold them against it) from one sine and cosine per
 // angle.
 void EvaluateFirstOrder(const DigitModel& digit, const Vector3& target, Point& p) {
-  double angles[internal::kChainAngleCount], cosines[internal::kChainAngleCount],
-      sines[internal::kChainAngleCount];
+  double angles[internal::kChainAngleCount];
   internal::ChainAngles(digit, p.q[0], p.q[1], p.q[2], digit.flexion3_ratio * p.q[2], angles);
-  internal::SinCosMany(internal::kChainAngleCount, angles, cosines, sines);
+  internal::SinCosMany(internal::kChainAngleCount, angles, p.cosines, p.sines);
   internal::PlanarDigit<double> c;
-  internal::EvaluatePlanarDigit(digit, cosines, sines, c);
+  internal::EvaluatePlanarDigit(digit, p.cosines, p.sines, c);
   const double k = digit.flexion3_ratio;
   p.pad_u = c.pad_u;
   p.pad_w = c.pad_w;
@@ -328,6 +330,14 @@ IkStart PrepareIkStart(const DigitModel& digit, const std::array<double, 3>& fre
 IkSummary SolveDigitIkInBase(const DigitModel& digit, const glm::dvec3& target_in_base,
                              const IkOptions& options, const IkStart& start,
                              std::array<double, 3>& free_angles) {
+  return internal::SolveDigitIkInBase(digit, target_in_base, options, start, free_angles,
+                                      nullptr, nullptr);
+}
+
+IkSummary internal::SolveDigitIkInBase(const DigitModel& digit, const glm::dvec3& target_in_base,
+                                       const IkOptions& options, const IkStart& start,
+                                       std::array<double, 3>& free_angles, double* cosines,
+                                       double* sines) {
   const Limits limits = LimitsOf(digit);
   const Vector3 target(target_in_base.x, target_in_base.y, target_in_base.z);
   // What EvaluateFirstOrder gives at the start, from the parts that do not depend on the
@@ -341,6 +351,12 @@ IkSummary SolveDigitIkInBase(const DigitModel& digit, const glm::dvec3& target_i
   current.cost = current.r.squaredNorm();
   const IkSummary summary = DescendFrom(digit, target, limits, options, current);
   free_angles = {current.q[0], current.q[1], current.q[2]};
+  // Every accepted step evaluated the chain at its point; without one the solution is the
+  // start, whose values the caller keeps.
+  if (cosines != nullptr && summary.iterations > 0) {
+    std::copy(current.cosines, current.cosines + kChainAngleCount, cosines);
+    std::copy(current.sines, current.sines + kChainAngleCount, sines);
+  }
   return summary;
 }
 

@@ -216,14 +216,6 @@ double SignedDistanceToInstrument(const ViolinModel& violin, const glm::dvec3& p
   return distance;
 }
 
-namespace {
-
-// What InstrumentDistanceBound keeps below its bound: a nanometre, far above the rounding of
-// the distance's terms (about 1e-17 m at these sizes) and far below any clearance.
-constexpr double kBoundMargin_m = 1e-9;
-
-}  // namespace
-
 InstrumentDistanceBound::InstrumentDistanceBound(const ViolinModel& violin)
     : cross_radius_m_(violin.fingerboard_cross_radius_m),
       fingerboard_length_m_(violin.fingerboard_length_m),
@@ -232,22 +224,6 @@ InstrumentDistanceBound::InstrumentDistanceBound(const ViolinModel& violin)
                                           FingerboardWidth(violin, violin.string_length_m))) {
   const double shallowest = std::min(violin.neck_depth_nut_m, violin.neck_depth_heel_m);
   lateral_factor_ = std::min(1.0, shallowest / widest_half_width_m_);
-}
-
-double InstrumentDistanceBound::operator()(const glm::dvec3& p) const {
-  // SignedDistanceToInstrument is max(min(fingerboard, neck), -x, x - fingerboard length);
-  // a lower bound on both of fingerboard and neck bounds their minimum.
-  double bound = std::max(-p.x, p.x - fingerboard_length_m_);
-  // Above the crown's circle's lowest point the arc's term is at least z, and the neck's cut
-  // (z - underside - edge thickness) is z minus the surface height at the edge, <= 0.
-  if (p.z >= -cross_radius_m_) bound = std::max(bound, p.z);
-  // Beside the fingerboard: its slab's term |y| - w/2, and the neck's half-ellipse
-  // (|y| / (w/2) - 1) min(w/2, depth), are both at least (|y| - widest) times the factor.
-  const double lateral = std::abs(p.y) - widest_half_width_m_;
-  if (lateral >= 0.0 && p.x <= string_length_m_) {
-    bound = std::max(bound, lateral * lateral_factor_);
-  }
-  return bound - kBoundMargin_m;
 }
 
 glm::dmat4 ViolinToWorld(const ViolinModel& violin) {

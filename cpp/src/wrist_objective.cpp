@@ -282,15 +282,33 @@ double BoxGapSquared(const SegmentBox& a, const SegmentBox& b) {
 
 }  // namespace
 
-bool FrameSolver::ClearsInstrument(const glm::dvec3& centre, double radius,
-                                   double clearance) const {
-  if (instrument_bound_(centre) - radius < clearance + kBoundMargin_m) return false;
+FrameSolver::ClearanceTest FrameSolver::MakeClearanceTest(double radius, double clearance) const {
+  ClearanceTest test;
+  test.radius = radius;
+  test.needed = clearance + kBoundMargin_m;
   // Every string's clearance is at least the distance to the strings' box less the thickest
   // string's radius and the sphere's.
-  const glm::dvec3 gap =
-      glm::max(glm::dvec3(0.0), glm::max(strings_low_ - centre, centre - strings_high_));
-  const double needed = clearance + kBoundMargin_m + radius + thickest_string_radius_;
-  return glm::dot(gap, gap) >= needed * needed;
+  const double strings_needed = clearance + kBoundMargin_m + radius + thickest_string_radius_;
+  test.strings_needed_squared = strings_needed * strings_needed;
+  return test;
+}
+
+namespace {
+
+// glm::max's choice between two numbers (the second if the first is less).
+double Larger(double a, double b) { return a < b ? b : a; }
+
+}  // namespace
+
+bool FrameSolver::ClearsInstrument(const glm::dvec3& centre, const ClearanceTest& test) const {
+  if (instrument_bound_(centre) - test.radius < test.needed) return false;
+  // The centre's distance to the strings' box, as glm::max(0, max(low - c, c - high)) would
+  // give it.
+  glm::dvec3 gap;
+  for (int i = 0; i < 3; ++i) {
+    gap[i] = Larger(0.0, Larger(strings_low_[i] - centre[i], centre[i] - strings_high_[i]));
+  }
+  return glm::dot(gap, gap) >= test.strings_needed_squared;
 }
 
 namespace {
@@ -302,12 +320,16 @@ glm::dvec3 TipCentre(const HandModel& hand, const HandData& data, int finger) {
 }  // namespace
 
 double FrameSolver::CollisionViolation(int finger) const {
+  return CollisionViolation(finger, TipCentre(hand_, data_, finger));
+}
+
+double FrameSolver::CollisionViolation(int finger, const glm::dvec3& tip) const {
   const WristOptions& o = options_;
   double sum = 0.0;
   // Each term counts a shortfall of clearance; one that the bounds show cleared is 0.
   for (int k = 0; k <= 2; ++k) {  // MCP (the knuckle: the palm's edge), PIP and DIP
     const glm::dvec3& joint = data_.joint_world[JointIndex(finger, k)].translation;
-    if (ClearsInstrument(joint, o.finger_radius_m, o.joint_clearance_m)) continue;
+    if (ClearsInstrument(joint, joint_test_)) continue;
     const double v = Positive(o.joint_clearance_m - InstrumentClearance(joint, o.finger_radius_m));
     sum += (v / o.joint_clearance_m) * (v / o.joint_clearance_m);
   }
@@ -316,8 +338,7 @@ double FrameSolver::CollisionViolation(int finger) const {
   // runs above the strings, but the pose that puts its pad point there may turn the pad up
   // and the tip's other side into a string.
   if (!targets_.pad_constrained[finger]) {
-    const glm::dvec3 tip = TipCentre(hand_, data_, finger);
-    if (ClearsInstrument(tip, r, o.tip_clearance_m)) return sum;
+    if (ClearsInstrument(tip, tip_test_[finger])) return sum;
     const double d = InstrumentClearance(tip, r);
     const double v = Positive(o.tip_clearance_m - d) / o.tip_clearance_m;
     sum += v * v;
@@ -325,7 +346,7 @@ double FrameSolver::CollisionViolation(int finger) const {
     // A pressing pad must not touch (mute) a string that sounds open beside its own.
     for (int s = 0; s < kStringCount; ++s) {
       if (!targets_.open_string_sounding[s] || s == targets_.string[finger]) continue;
-      const double d = StringClearance(TipCentre(hand_, data_, finger), r, s);
+      const double d = StringClearance(tip, r, s);
       const double v = Positive(o.tip_clearance_m - d) / o.tip_clearance_m;
       sum += v * v;
     }
@@ -344,8 +365,7 @@ struct FingerChain {
   SegmentBox whole;
 };
 
-FingerChain ChainOf(const HandModel& hand, const HandData& data, int finger) {
-  FingerChain chain;
+void BuildChain(const HandModel& hand, const HandData& data, int finger, FingerChain& chain) {
   for (int k = 0; k < 3; ++k) {
     chain.points[k] = data.joint_world[JointIndex(finger, k)].translation;
   }
@@ -353,7 +373,14 @@ FingerChain ChainOf(const HandModel& hand, const HandData& data, int finger) {
   for (int i = 0; i < 3; ++i) chain.boxes[i] = BoxOf(chain.points[i], chain.points[i + 1]);
   chain.whole = {glm::min(chain.boxes[0].low, glm::min(chain.boxes[1].low, chain.boxes[2].low)),
                  glm::max(chain.boxes[0].high, glm::max(chain.boxes[1].high, chain.boxes[2].high))};
-  return chain;
+}
+
+// The crossing term of two neighbouring fingers from their tips' centres and the hand's +Y
+// (index toward little finger) in the violin frame.
+double Crossing(const glm::dvec3& tip_a, const glm::dvec3& tip_b, const glm::dvec3& across,
+                double scale) {
+  const double v = Positive(glm::dot(tip_a - tip_b, across)) / scale;
+  return v * v;
 }
 
 // Sum over the segment pairs of two chains of (shortfall of their distance below `contact` /
@@ -380,17 +407,15 @@ double ContactViolation(const FingerChain& a, const FingerChain& b, double conta
 }  // namespace
 
 double FrameSolver::FingerFingerViolation(int a, int b, double contact) const {
-  return ContactViolation(ChainOf(hand_, data_, a), ChainOf(hand_, data_, b), contact,
-                          options_.finger_radius_m);
+  FingerChain chain_a, chain_b;
+  BuildChain(hand_, data_, a, chain_a);
+  BuildChain(hand_, data_, b, chain_b);
+  return ContactViolation(chain_a, chain_b, contact, options_.finger_radius_m);
 }
 
 double FrameSolver::CrossingViolation(int a, int b) const {
-  // The hand's +Y (index toward little finger) in the violin frame.
-  const glm::dvec3 across = data_.joint_world[0].rotation[1];
-  const double v =
-      Positive(glm::dot(TipCentre(hand_, data_, a) - TipCentre(hand_, data_, b), across)) /
-      options_.crossing_scale_m;
-  return v * v;
+  return Crossing(TipCentre(hand_, data_, a), TipCentre(hand_, data_, b),
+                  data_.joint_world[0].rotation[1], options_.crossing_scale_m);
 }
 
 double FrameSolver::LimitViolation(int finger) const {
@@ -446,17 +471,20 @@ void FrameSolver::Terms(const WristState& wrist, std::array<double, kGTermCount>
 
   double crossing = 0.0, friction = 0.0, collision = 0.0, limits = 0.0, spread = 0.0;
   double residual = 0.0;
-  // Each finger's chain once, for the contacts with both its neighbours.
+  // Each finger's chain once, for the contacts with both its neighbours, the crossings and
+  // its tip's clearance.
   std::array<FingerChain, kFingerCount> chains;
-  for (int f = 0; f < kFingerCount; ++f) chains[f] = ChainOf(hand_, data_, f);
+  for (int f = 0; f < kFingerCount; ++f) BuildChain(hand_, data_, f, chains[f]);
+  const glm::dvec3& hand_across = data_.joint_world[0].rotation[1];
   for (int f = 0; f < kFingerCount; ++f) {
     if (f + 1 < kFingerCount) {
-      crossing += CrossingViolation(f, f + 1);
+      crossing += Crossing(chains[f].points[3], chains[f + 1].points[3], hand_across,
+                           o.crossing_scale_m);
       collision +=
           ContactViolation(chains[f], chains[f + 1], 2.0 * o.finger_radius_m, o.finger_radius_m);
       spread += SpreadViolation(f, f + 1);
     }
-    collision += CollisionViolation(f);
+    collision += CollisionViolation(f, chains[f].points[3]);
     if (targets_.pad_constrained[f]) friction += FrictionViolation(f);
     if (IsActive(targets_.state[f])) {
       // A passive finger's comfort is its spring's rest pose, fixed during the wrist solve.
@@ -472,6 +500,18 @@ void FrameSolver::Terms(const WristState& wrist, std::array<double, kGTermCount>
   terms[kGIkResidual] = o.weight_ik_residual * residual;
 }
 
+void FrameSolver::SetIkStart(int finger, const std::array<double, 3>& free_angles) {
+  static_assert(kChainAngles == internal::kChainAngleCount);
+  const DigitModel& digit = hand_.digits[finger];
+  ik_start_[finger] = PrepareIkStart(digit, free_angles);
+  ChainTrig& start = start_chain_[finger];
+  start.angles = CoupledAngles(digit, ik_start_[finger].free_angles);
+  const auto& q = start.angles;
+  double angles[kChainAngles];
+  internal::ChainAngles(digit, q[0], q[1], q[2], q[3], angles);
+  internal::SinCosMany(kChainAngles, angles, start.cosines.data(), start.sines.data());
+}
+
 void FrameSolver::PoseFingers(const WristState& wrist) {
   pose_.wrist = wrist;
   for (int f = 0; f < kFingerCount; ++f) {
@@ -482,37 +522,71 @@ void FrameSolver::PoseFingers(const WristState& wrist) {
     // SolveFingerIk from the frame's prepared start (the options were validated with the
     // solver's).
     std::array<double, 3> angles;
-    ik_summary_[f] = SolveDigitIkInBase(hand_.digits[f],
-                                        TargetInDigitBase(hand_, wrist, f, targets_.target[f]),
-                                        options_.ik, ik_start_[f], angles);
+    ChainTrig& solved = solved_chain_[f];
+    ik_summary_[f] = internal::SolveDigitIkInBase(
+        hand_.digits[f], TargetInDigitBase(hand_, wrist, f, targets_.target[f]), options_.ik,
+        ik_start_[f], angles, solved.cosines.data(), solved.sines.data());
     residual_m_[f] = ik_summary_[f].residual_m;
     pose_.angles[f] = CoupledAngles(hand_.digits[f], angles);
+    if (ik_summary_[f].iterations > 0) {
+      solved.angles = pose_.angles[f];
+    } else {
+      solved = start_chain_[f];
+    }
   }
 }
 
 void FrameSolver::PoseForG() {
-  // The fingers whose angles changed, their cosines and sines in one vectorised call.
+  // The fingers whose angles changed, their cosines and sines in one vectorised call, but
+  // an active finger's from its IK, which worked them out for the same angles: SinCosMany's
+  // values do not depend on the other angles of its call while every angle of the call lies
+  // in its reduced range (beyond it the whole call goes to libm, so that the IK's values
+  // stand in for this call's only where the rest of it is in range).
   constexpr int kAngles = internal::kChainAngleCount;
   double angles[kFingerCount * kAngles], cosines[kFingerCount * kAngles],
       sines[kFingerCount * kAngles];
-  int changed[kFingerCount], n = 0;
+  int changed[kFingerCount], n = 0, m = 0;
+  const double* finger_cosines[kFingerCount];
+  const double* finger_sines[kFingerCount];
+  bool in_range = true;
   for (int f = 0; f < kFingerCount; ++f) {
     FingerInHand& in_hand = in_hand_[f];
     const auto& q = pose_.angles[f];
     if (in_hand.posed && in_hand.angles == q) continue;
     in_hand.posed = true;
     in_hand.angles = q;
-    internal::ChainAngles(hand_.digits[f], q[0], q[1], q[2], q[3], angles + n * kAngles);
     changed[n++] = f;
+    double* a = angles + m * kAngles;
+    internal::ChainAngles(hand_.digits[f], q[0], q[1], q[2], q[3], a);
+    for (int k = 0; k < kAngles; ++k) in_range &= std::abs(a[k]) <= internal::kSinCosReducedLimit;
+    const ChainTrig& solved = solved_chain_[f];
+    if (IsActive(targets_.state[f]) && solved.angles == q) {
+      finger_cosines[f] = solved.cosines.data();
+      finger_sines[f] = solved.sines.data();
+    } else {
+      finger_cosines[f] = cosines + m * kAngles;
+      finger_sines[f] = sines + m * kAngles;
+      ++m;
+    }
   }
-  internal::SinCosMany(n * kAngles, angles, cosines, sines);
+  if (!in_range) {  // every changed finger's in one call, as the forward kinematics would
+    m = n;
+    for (int i = 0; i < n; ++i) {
+      const int f = changed[i];
+      const auto& q = pose_.angles[f];
+      internal::ChainAngles(hand_.digits[f], q[0], q[1], q[2], q[3], angles + i * kAngles);
+      finger_cosines[f] = cosines + i * kAngles;
+      finger_sines[f] = sines + i * kAngles;
+    }
+  }
+  internal::SinCosMany(m * kAngles, angles, cosines, sines);
   for (int i = 0; i < n; ++i) {
     const DigitModel& digit = hand_.digits[changed[i]];
     FingerInHand& in_hand = in_hand_[changed[i]];
     internal::PlanarDigit<double> c;
-    internal::EvaluatePlanarDigit(digit, cosines + i * kAngles, sines + i * kAngles, c);
+    internal::EvaluatePlanarDigit(digit, finger_cosines[changed[i]], finger_sines[changed[i]], c);
     // The digit's plane in the hand frame: the abducted base +X and the base's +Z.
-    const glm::dmat3 base = glm::mat3_cast(digit.base_orientation);
+    const glm::dmat3& base = base_rotation_[changed[i]];
     const glm::dvec3 along = c.cos_abduction * base[0] + c.sin_abduction * base[1];
     const glm::dvec3& dorsal = base[2];
     in_hand.points[0] = digit.base_position;

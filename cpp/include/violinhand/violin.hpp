@@ -7,7 +7,9 @@
 // so the player's left is +X.
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -127,10 +129,28 @@ class InstrumentDistanceBound {
  public:
   explicit InstrumentDistanceBound(const ViolinModel& violin);
   /// At most SignedDistanceToInstrument(violin, point) as computed, rounding included, for
-  /// every point (violin frame, metres); often far below it, never above.
-  double operator()(const glm::dvec3& point) const;
+  /// every point (violin frame, metres); often far below it, never above. Inline: the wrist
+  /// objective G asks it of every joint and fingertip at every evaluation.
+  double operator()(const glm::dvec3& p) const {
+    // SignedDistanceToInstrument is max(min(fingerboard, neck), -x, x - fingerboard length);
+    // a lower bound on both of fingerboard and neck bounds their minimum.
+    double bound = std::max(-p.x, p.x - fingerboard_length_m_);
+    // Above the crown's circle's lowest point the arc's term is at least z, and the neck's
+    // cut (z - underside - edge thickness) is z minus the surface height at the edge, <= 0.
+    if (p.z >= -cross_radius_m_) bound = std::max(bound, p.z);
+    // Beside the fingerboard: its slab's term |y| - w/2, and the neck's half-ellipse
+    // (|y| / (w/2) - 1) min(w/2, depth), are both at least (|y| - widest) times the factor.
+    const double lateral = std::abs(p.y) - widest_half_width_m_;
+    if (lateral >= 0.0 && p.x <= string_length_m_) {
+      bound = std::max(bound, lateral * lateral_factor_);
+    }
+    return bound - kBoundMargin_m;
+  }
 
  private:
+  /// What the bound keeps below the distance: a nanometre, far above the rounding of the
+  /// distance's terms (about 1e-17 m at these sizes) and far below any clearance.
+  static constexpr double kBoundMargin_m = 1e-9;
   double cross_radius_m_ = 0.0;
   double fingerboard_length_m_ = 0.0;
   double string_length_m_ = 0.0;     // the lateral bound holds for x up to the bridge

@@ -361,17 +361,32 @@ class FrameSolver {
   // fingerboard or neck surface: negative when it penetrates.
   double StringClearance(const glm::dvec3& centre, double radius, int string) const;
   double InstrumentClearance(const glm::dvec3& centre, double radius) const;
-  // Whether lower bounds alone show InstrumentClearance(centre, radius) >= clearance, so that
-  // a term that counts only a shortfall of it is exactly 0 (false: not known).
-  bool ClearsInstrument(const glm::dvec3& centre, double radius, double clearance) const;
+  // What ClearsInstrument holds spheres against: their radius, the clearance they must keep
+  // plus the bounds' margin, and the squared distance from the strings' box beyond which
+  // every string is cleared.
+  struct ClearanceTest {
+    double radius = 0.0;
+    double needed = 0.0;
+    double strings_needed_squared = 0.0;
+  };
+  ClearanceTest MakeClearanceTest(double radius, double clearance) const;
+  // Whether lower bounds alone show InstrumentClearance(centre, test's radius) >= its
+  // clearance, so that a term that counts only a shortfall of it is exactly 0 (false: not
+  // known).
+  bool ClearsInstrument(const glm::dvec3& centre, const ClearanceTest& test) const;
   // Squared-violation sums of the parts of G, from `data_` for `pose_`.
   double CollisionViolation(int finger) const;
+  // The same with the fingertip's centre (pad point less the pad radius along its normal).
+  double CollisionViolation(int finger, const glm::dvec3& tip) const;
   // Segment pairs of fingers a and b whose axes are closer than `contact`.
   double FingerFingerViolation(int a, int b, double contact) const;
   double CrossingViolation(int a, int b) const;
   double LimitViolation(int finger) const;
   double SpreadViolation(int a, int b) const;
   double FrictionViolation(int finger) const;
+  // Sets finger f's IK start for the evaluations of G (ik_start_, start_chain_) from its
+  // free angles (projected into the limits).
+  void SetIkStart(int finger, const std::array<double, 3>& free_angles);
   // Poses every active finger by IK at `wrist` (from the frame's starts) and every passive
   // one at passive_ into pose_.
   void PoseFingers(const WristState& wrist);
@@ -413,6 +428,10 @@ class FrameSolver {
   glm::dvec3 strings_low_{0.0}, strings_high_{0.0};
   double thickest_string_radius_ = 0.0;
   InstrumentDistanceBound instrument_bound_;
+  // ClearsInstrument's tests of the joints (finger_radius_m, joint_clearance_m) and of each
+  // fingertip (its pad radius, tip_clearance_m).
+  ClearanceTest joint_test_;
+  std::array<ClearanceTest, kFingerCount> tip_test_{};
   // Above this cosine of a pad's angle to its cone's axis the friction term is 0.
   double inside_cone_cosine_ = 1.0;
   // The frame.
@@ -447,6 +466,19 @@ class FrameSolver {
     glm::dvec3 pad_normal{0.0};
   };
   std::array<FingerInHand, kFingerCount> in_hand_{};
+  // Each finger's base orientation in the hand frame as a matrix.
+  std::array<glm::dmat3, kFingerCount> base_rotation_{};
+  // A finger's joint angles and the cosines and sines of its chain's angles for them (the
+  // chain of the forward kinematics: abduction, the three cumulative flexions, the pad
+  // normal's angle). Per active finger: at its IK start (start_chain_) and at its last IK
+  // solution (solved_chain_), which the IK worked out at its last step and PoseForG takes
+  // instead of working them out again.
+  static constexpr int kChainAngles = 5;
+  struct ChainTrig {
+    std::array<double, kAnglesPerDigit> angles{};
+    std::array<double, kChainAngles> cosines{}, sines{};
+  };
+  std::array<ChainTrig, kFingerCount> start_chain_{}, solved_chain_{};
   PowellOptions wrist_powell_;
   PowellWorkspace wrist_workspace_;
   std::array<PowellOptions, kFingerCount> passive_powell_;  // boxes: each finger's limits
