@@ -96,6 +96,12 @@ IkSummary SolveDigitIkInBase(const DigitModel& digit, const glm::dvec3& target_i
                              const IkOptions& options, const IkStart& start,
                              std::array<double, 3>& free_angles, double* cosines, double* sines);
 
+/// TargetInDigitBase from the inverses of the wrist's orientation and of the digit's base
+/// orientation (glm::inverse of each), for callers that keep them.
+glm::dvec3 TargetInDigitBase(const glm::dquat& hand_from_violin, const glm::dvec3& wrist_position,
+                             const glm::dquat& base_from_hand, const glm::dvec3& base_position,
+                             const glm::dvec3& target);
+
 /// Pad point of `digit` in its base frame for free angles (flexion 1, abduction 1, flexion 2),
 /// flexion 3 coupled to flexion 2. Metres.
 template <typename T>

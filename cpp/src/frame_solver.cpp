@@ -64,6 +64,24 @@ FrameSolver::FrameSolver(const HandModel& hand, const ViolinModel& violin,
     }
     thickest_string_radius_ = std::max(thickest_string_radius_, line.radius);
   }
+  // The plane's slope from the highest string ends at the nut and at the bridge; its offset
+  // puts every end on or below it, and with them the straight strings between.
+  double nut_x = 0.0, nut_z = -std::numeric_limits<double>::infinity();
+  double bridge_x = 0.0, bridge_z = -std::numeric_limits<double>::infinity();
+  for (const StringLine& line : strings_) {
+    const glm::dvec3 bridge = line.origin + line.length * line.direction;
+    if (line.origin.z > nut_z) nut_x = line.origin.x, nut_z = line.origin.z;
+    if (bridge.z > bridge_z) bridge_x = bridge.x, bridge_z = bridge.z;
+  }
+  strings_plane_slope_ = (bridge_z - nut_z) / (bridge_x - nut_x);
+  strings_plane_offset_ = -std::numeric_limits<double>::infinity();
+  for (const StringLine& line : strings_) {
+    for (const glm::dvec3& end : {line.origin, line.origin + line.length * line.direction}) {
+      strings_plane_offset_ =
+          std::max(strings_plane_offset_, end.z - strings_plane_slope_ * end.x);
+    }
+  }
+  strings_plane_scale_ = 1.0 / std::sqrt(1.0 + strings_plane_slope_ * strings_plane_slope_);
   wrist_powell_ = options_.powell;
   wrist_powell_.lower.resize(kWristParameterCount);
   wrist_powell_.upper.resize(kWristParameterCount);
@@ -78,6 +96,7 @@ FrameSolver::FrameSolver(const HandModel& hand, const ViolinModel& violin,
   joint_test_ = MakeClearanceTest(options_.finger_radius_m, options_.joint_clearance_m);
   for (int f = 0; f < kFingerCount; ++f) {
     base_rotation_[f] = glm::mat3_cast(hand_.digits[f].base_orientation);
+    base_from_hand_[f] = glm::inverse(hand_.digits[f].base_orientation);
     tip_test_[f] = MakeClearanceTest(hand_.digits[f].pad_radius_m, options_.tip_clearance_m);
   }
   passive_workspace_.Resize(kFreeAnglesPerDigit);

@@ -367,8 +367,15 @@ glm::dvec3 TargetInDigitBase(const HandModel& hand, const WristState& wrist, int
                             std::to_string(digit));
   }
   const DigitModel& d = hand.digits[digit];
-  const glm::dvec3 in_hand = glm::inverse(wrist.orientation) * (target - wrist.position);
-  return glm::inverse(d.base_orientation) * (in_hand - d.base_position);
+  return internal::TargetInDigitBase(glm::inverse(wrist.orientation), wrist.position,
+                                     glm::inverse(d.base_orientation), d.base_position, target);
+}
+
+glm::dvec3 internal::TargetInDigitBase(const glm::dquat& hand_from_violin,
+                                       const glm::dvec3& wrist_position,
+                                       const glm::dquat& base_from_hand,
+                                       const glm::dvec3& base_position, const glm::dvec3& target) {
+  return base_from_hand * (hand_from_violin * (target - wrist_position) - base_position);
 }
 
 IkSummary SolveFingerIk(const HandModel& hand, const WristState& wrist, int digit,

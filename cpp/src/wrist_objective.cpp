@@ -286,9 +286,8 @@ FrameSolver::ClearanceTest FrameSolver::MakeClearanceTest(double radius, double 
   ClearanceTest test;
   test.radius = radius;
   test.needed = clearance + kBoundMargin_m;
-  // Every string's clearance is at least the distance to the strings' box less the thickest
-  // string's radius and the sphere's.
   const double strings_needed = clearance + kBoundMargin_m + radius + thickest_string_radius_;
+  test.strings_needed = strings_needed;
   test.strings_needed_squared = strings_needed * strings_needed;
   return test;
 }
@@ -302,6 +301,11 @@ double Larger(double a, double b) { return a < b ? b : a; }
 
 bool FrameSolver::ClearsInstrument(const glm::dvec3& centre, const ClearanceTest& test) const {
   if (instrument_bound_(centre) - test.radius < test.needed) return false;
+  // Every string's clearance is at least the centre's height above the strings' plane, or its
+  // distance to their box, less the thickest string's radius and the sphere's.
+  const double height =
+      ((centre.z - strings_plane_slope_ * centre.x) - strings_plane_offset_) * strings_plane_scale_;
+  if (height >= test.strings_needed) return true;
   // The centre's distance to the strings' box, as glm::max(0, max(low - c, c - high)) would
   // give it.
   glm::dvec3 gap;
@@ -514,6 +518,7 @@ void FrameSolver::SetIkStart(int finger, const std::array<double, 3>& free_angle
 
 void FrameSolver::PoseFingers(const WristState& wrist) {
   pose_.wrist = wrist;
+  const glm::dquat hand_from_violin = glm::inverse(wrist.orientation);
   for (int f = 0; f < kFingerCount; ++f) {
     if (!IsActive(targets_.state[f])) {
       pose_.angles[f] = CoupledAngles(hand_.digits[f], passive_[f]);
@@ -523,9 +528,12 @@ void FrameSolver::PoseFingers(const WristState& wrist) {
     // solver's).
     std::array<double, 3> angles;
     ChainTrig& solved = solved_chain_[f];
-    ik_summary_[f] = internal::SolveDigitIkInBase(
-        hand_.digits[f], TargetInDigitBase(hand_, wrist, f, targets_.target[f]), options_.ik,
-        ik_start_[f], angles, solved.cosines.data(), solved.sines.data());
+    const DigitModel& digit = hand_.digits[f];
+    const glm::dvec3 target = internal::TargetInDigitBase(
+        hand_from_violin, wrist.position, base_from_hand_[f], digit.base_position,
+        targets_.target[f]);
+    ik_summary_[f] = internal::SolveDigitIkInBase(digit, target, options_.ik, ik_start_[f], angles,
+                                                  solved.cosines.data(), solved.sines.data());
     residual_m_[f] = ik_summary_[f].residual_m;
     pose_.angles[f] = CoupledAngles(hand_.digits[f], angles);
     if (ik_summary_[f].iterations > 0) {

@@ -368,6 +368,7 @@ class FrameSolver {
     double radius = 0.0;
     double needed = 0.0;
     double strings_needed_squared = 0.0;
+    double strings_needed = 0.0;  // its square root
   };
   ClearanceTest MakeClearanceTest(double radius, double clearance) const;
   // Whether lower bounds alone show InstrumentClearance(centre, test's radius) >= its
@@ -427,6 +428,11 @@ class FrameSolver {
   // on the instrument's distance, for ClearsInstrument.
   glm::dvec3 strings_low_{0.0}, strings_high_{0.0};
   double thickest_string_radius_ = 0.0;
+  // A plane no string's centre line rises above, z - slope x = offset (violin frame): the
+  // height above it, (z - slope x - offset) / sqrt(1 + slope^2), bounds a point's distance
+  // to every string's centre line from below where the strings' box is no bound (a finger
+  // above the strings, within their box).
+  double strings_plane_slope_ = 0.0, strings_plane_offset_ = 0.0, strings_plane_scale_ = 1.0;
   InstrumentDistanceBound instrument_bound_;
   // ClearsInstrument's tests of the joints (finger_radius_m, joint_clearance_m) and of each
   // fingertip (its pad radius, tip_clearance_m).
@@ -466,8 +472,9 @@ class FrameSolver {
     glm::dvec3 pad_normal{0.0};
   };
   std::array<FingerInHand, kFingerCount> in_hand_{};
-  // Each finger's base orientation in the hand frame as a matrix.
+  // Each finger's base orientation in the hand frame as a matrix, and its inverse.
   std::array<glm::dmat3, kFingerCount> base_rotation_{};
+  std::array<glm::dquat, kFingerCount> base_from_hand_{};
   // A finger's joint angles and the cosines and sines of its chain's angles for them (the
   // chain of the forward kinematics: abduction, the three cumulative flexions, the pad
   // normal's angle). Per active finger: at its IK start (start_chain_) and at its last IK
