@@ -133,6 +133,38 @@ Matrix3 Curvature(const DigitModel& digit, const Point& p) {
   return curvature;
 }
 
+// Solves the system of the N free rows and columns (index[] lists them) of `hessian` d =
+// -gradient into those entries of `direction` by a Cholesky factor L, in place of a general
+// solver: the system has at most three unknowns, and its size known when compiled unrolls
+// the loops. False when the reduced matrix is not positive definite.
+template <int N>
+bool SolveFree(const Matrix3& hessian, const Vector3& gradient, const int index[3],
+               Vector3& direction) {
+  double l[N][N], y[N];
+  for (int j = 0; j < N; ++j) {
+    double pivot = hessian(index[j], index[j]);
+    for (int k = 0; k < j; ++k) pivot -= l[j][k] * l[j][k];
+    if (!(pivot > 0.0)) return false;
+    l[j][j] = std::sqrt(pivot);
+    for (int i = j + 1; i < N; ++i) {
+      double v = hessian(index[i], index[j]);
+      for (int k = 0; k < j; ++k) v -= l[i][k] * l[j][k];
+      l[i][j] = v / l[j][j];
+    }
+  }
+  for (int i = 0; i < N; ++i) {  // L y = -gradient
+    double v = -gradient[index[i]];
+    for (int k = 0; k < i; ++k) v -= l[i][k] * y[k];
+    y[i] = v / l[i][i];
+  }
+  for (int i = N - 1; i >= 0; --i) {  // L^T d = y
+    double v = y[i];
+    for (int k = i + 1; k < N; ++k) v -= l[k][i] * direction[index[k]];
+    direction[index[i]] = v / l[i][i];
+  }
+  return true;
+}
+
 // The projected Newton direction: solves `hessian` d = -gradient on the free angles. An angle
 // at a limit that the gradient pushes outward is held; so is one that the direction would
 // push outward, after which the reduced system is solved again, so that every remaining free
@@ -146,35 +178,15 @@ bool ReducedDirection(const Matrix3& hessian, const Vector3& gradient, const Vec
   }
   direction.setZero();
   for (;;) {
-    // Cholesky factor L of the free rows and columns (index[] lists them), in place of a
-    // general solver: the system has at most three unknowns.
     int index[3], n = 0;
     for (int i = 0; i < 3; ++i) {
       if (free[i]) index[n++] = i;
     }
     if (n == 0) break;
-    double l[3][3], y[3];
-    for (int j = 0; j < n; ++j) {
-      double pivot = hessian(index[j], index[j]);
-      for (int k = 0; k < j; ++k) pivot -= l[j][k] * l[j][k];
-      if (!(pivot > 0.0)) return false;
-      l[j][j] = std::sqrt(pivot);
-      for (int i = j + 1; i < n; ++i) {
-        double v = hessian(index[i], index[j]);
-        for (int k = 0; k < j; ++k) v -= l[i][k] * l[j][k];
-        l[i][j] = v / l[j][j];
-      }
-    }
-    for (int i = 0; i < n; ++i) {  // L y = -gradient
-      double v = -gradient[index[i]];
-      for (int k = 0; k < i; ++k) v -= l[i][k] * y[k];
-      y[i] = v / l[i][i];
-    }
-    for (int i = n - 1; i >= 0; --i) {  // L^T d = y
-      double v = y[i];
-      for (int k = i + 1; k < n; ++k) v -= l[k][i] * direction[index[k]];
-      direction[index[i]] = v / l[i][i];
-    }
+    const bool positive = n == 3   ? SolveFree<3>(hessian, gradient, index, direction)
+                          : n == 2 ? SolveFree<2>(hessian, gradient, index, direction)
+                                   : SolveFree<1>(hessian, gradient, index, direction);
+    if (!positive) return false;
     bool changed = false;
     for (int i = 0; i < 3; ++i) {
       if (free[i] && ((q[i] <= limits.lower[i] && direction[i] < 0.0) ||
