@@ -15,7 +15,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
-from hypothesis import Phase, given, settings
+from hypothesis import Phase, given, note, settings
 from hypothesis import strategies as st
 
 import violinhand
@@ -209,15 +209,15 @@ ANIMATE_EXAMPLES = int(os.environ.get("VIOLINHAND_ANIMATE_EXAMPLES", "8"))
 @settings(max_examples=ANIMATE_EXAMPLES, phases=[Phase.explicit, Phase.reuse, Phase.generate])
 @given(score=playable_melodies(), fps=st.sampled_from(FRAME_RATES))
 def test_animate_plays_random_playable_scores_physically(score: Score, fps: float) -> None:
-    # The optimisation mode: NN mode's wrists still let two fingers' bones touch on some of
-    # these (the double stop D5 B-flat5, then E4 B-flat4, at quarter = 108 is one).
-    performance = violinhand.animate(score, fps=fps, mode="optimize", progress=False)
-    np.testing.assert_array_equal(performance.notes.pitch, score.pitch)
-    for name in ("wrist_position", "finger_angles", "fingertip_positions", "bow_pose"):
-        assert np.all(np.isfinite(getattr(performance, name))), name
-    check_pads_on_their_stops(performance)
-    check_joints_and_passive_fingertips(performance)
-    check_bones_apart(performance)
-    check_wrist_speed(performance)
-    check_wrist_turn_rate(performance)
-    check_bow(score, performance)
+    for mode in ("nn", "optimize"):
+        note(f"mode={mode}")
+        performance = violinhand.animate(score, fps=fps, mode=mode, progress=False)
+        np.testing.assert_array_equal(performance.notes.pitch, score.pitch)
+        for name in ("wrist_position", "finger_angles", "fingertip_positions", "bow_pose"):
+            assert np.all(np.isfinite(getattr(performance, name))), f"{mode}: {name}"
+        check_pads_on_their_stops(performance)
+        check_joints_and_passive_fingertips(performance)
+        check_bones_apart(performance)
+        check_wrist_speed(performance)
+        check_wrist_turn_rate(performance)
+        check_bow(score, performance)
