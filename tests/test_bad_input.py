@@ -1098,6 +1098,18 @@ def test_an_interrupt_from_the_progress_report_stops_animate_and_leaves_no_file(
     assert list(tmp_path.iterdir()) == []
 
 
+@contextlib.contextmanager
+def python_ctrl_c_handler() -> Iterator[None]:
+    """Python's own Ctrl-C handler, also where the suite was started with SIGINT ignored (a
+    shell's background job), which a child process would inherit; a handler, unlike an
+    ignored signal, becomes the default in a child, which Python turns into KeyboardInterrupt."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 def test_ctrl_c_stops_the_synthesis_within_a_few_frames(monkeypatch: pytest.MonkeyPatch) -> None:
     # SIGINT while the synthesis runs without the GIL. The progress report is a builtin
     # (dict.__setitem__) that runs no Python code, so Python itself never looks at the
@@ -1116,13 +1128,14 @@ def test_ctrl_c_stops_the_synthesis_within_a_few_frames(monkeypatch: pytest.Monk
         os.kill(os.getpid(), signal.SIGINT)
 
     monkeypatch.setattr(api, "_progress_bar", builtin_report)
-    thread = threading.Thread(target=interrupt_once_under_way)
-    thread.start()
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            violinhand.animate(LONG_PIECE, fps=60, mode="optimize")
-    finally:
-        thread.join()
+    with python_ctrl_c_handler():
+        thread = threading.Thread(target=interrupt_once_under_way)
+        thread.start()
+        try:
+            with pytest.raises(KeyboardInterrupt):
+                violinhand.animate(LONG_PIECE, fps=60, mode="optimize")
+        finally:
+            thread.join()
     frames = next(iter(reports.values()))
     assert max(reports) < frames
 
@@ -1132,21 +1145,9 @@ def test_ctrl_c_stops_the_animate_command_with_status_130_and_no_file(tmp_path: 
     violinhand.finger(LONG_PIECE).write_musicxml(score)
     output = tmp_path / "scales.usda"
     script = Path(sys.executable).with_name("violinhand")
-    process = subprocess.Popen(
-        [
-            str(script),
-            "animate",
-            str(score),
-            "-o",
-            str(output),
-            "--fps",
-            "60",
-            "--mode",
-            "optimize",
-        ],
-        stderr=subprocess.PIPE,
-        stdout=subprocess.PIPE,
-    )
+    command = [str(script), "animate", str(score), "-o", str(output), "--mode", "optimize"]
+    with python_ctrl_c_handler():
+        process = subprocess.Popen(command, stderr=subprocess.PIPE, stdout=subprocess.PIPE)
     assert process.stderr is not None
     # The progress bar with its total: the synthesis is under way.
     seen = b""
