@@ -226,12 +226,6 @@ FingeringGraph::FingeringGraph(const FingeringModel& model, const std::vector<Fi
   }
   frame_x_m_.resize(highest_semitone_ + 1);
   posture_scale_.resize(highest_semitone_ + 1);
-  const FingeringOptions& options = model_.options;
-  crossing_by_strings_[0] = 0.0;
-  for (int crossed = 1; crossed < kStringCount; ++crossed) {
-    crossing_by_strings_[crossed] =
-        options.crossing_weight + options.crossing_skip_weight * (crossed - 1);
-  }
   const double first_semitone = StopDistance(model_.violin, kFirstPositionFrame + 1) -
                                 StopDistance(model_.violin, kFirstPositionFrame);
   for (int s = 0; s <= highest_semitone_; ++s) {
@@ -297,6 +291,7 @@ FingeringGraph::FingeringGraph(const FingeringModel& model, const std::vector<Fi
                      [&](int a, int b) { return notes[a].pitch_midi < notes[b].pitch_midi; });
     i = end;
   }
+  for (const int i : order_) pitch_.push_back(notes[i].pitch_midi);
   BuildEdges(notes, group);
   BuildCandidates(notes, forbidden);
 }
@@ -380,6 +375,25 @@ void FingeringGraph::BuildEdges(const std::vector<FingeringNote>& notes,
   for (Edge& edge : edges_) edge.held_together = edge.held_together || edge.broken_pair;
   for (int k = 0; k + 2 < n; ++k) {
     edges_[k].carries_chord_fingers = edges_[k].chord && edges_[k + 1].chord;
+  }
+  // String crossing before the edge's factor, by the number of strings crossed.
+  std::array<double, kStringCount> crossing_by_strings{};
+  for (int crossed = 1; crossed < kStringCount; ++crossed) {
+    crossing_by_strings[crossed] = o.crossing_weight + o.crossing_skip_weight * (crossed - 1);
+  }
+  for (Edge& edge : edges_) {
+    edge.melody = !(edge.chord || edge.broken_pair || edge.broken_run);
+    for (int crossed = 0; crossed < kStringCount; ++crossed) {
+      edge.crossing[crossed] =
+          edge.chord ? 0.0 : crossing_by_strings[crossed] * edge.crossing_factor;
+    }
+    for (int from_open = 0; from_open < 2; ++from_open) {
+      edge.shift_fixed[from_open] = edge.discount[from_open] * o.shift_weight;
+      edge.shift_per_m[from_open] = edge.discount[from_open] * o.shift_weight_per_cm * 100.0;
+      const bool none = edge.chord || edge.same_pitch || from_open;
+      edge.same_finger[from_open] = {none ? 0.0 : o.same_finger_weight,
+                                     none ? 0.0 : o.same_finger_fifth_weight};
+    }
   }
 }
 
@@ -497,9 +511,9 @@ void FingeringGraph::BuildCandidates(const std::vector<FingeringNote>& notes,
   for (const Candidate& cand : candidates_) {
     hot_string_.push_back(static_cast<uint8_t>(cand.string));
     hot_finger_.push_back(static_cast<uint8_t>(cand.finger));
-    hot_frame_.push_back(static_cast<uint8_t>(cand.frame));
     hot_semitones_.push_back(static_cast<uint8_t>(cand.semitones));
     hot_unary_.push_back(cand.unary);
+    hot_x_m_.push_back(cand.frame_x_m);
   }
   run_offsets_.clear();
   for (int k = 0; k < n; ++k) {
@@ -556,11 +570,6 @@ double FingeringGraph::PairStretch(const Candidate& a, const Candidate& b) const
                  natural - posture_scale_[low.frame] * (q - p) * span.pad_width_m);
 }
 
-inline double FingeringGraph::CrossingCost(const Edge& edge, int string_a, int string_b) const {
-  if (edge.chord) return 0.0;
-  return crossing_by_strings_[std::abs(string_b - string_a)] * edge.crossing_factor;
-}
-
 inline double FingeringGraph::Transition(const Edge& edge, const Candidate& a,
                                          const Candidate& b) const {
   const FingeringOptions& o = model_.options;
@@ -608,58 +617,13 @@ void FingeringGraph::StepCosts(int k, int a, double* costs) const {
   }
 }
 
-FingeringGraph::Step::Step(const FingeringGraph& graph, int k, int a)
-    : graph_(graph), k_(k), from_(graph.candidate(k, a)) {
-  // The melody step reads the candidate's fields from the hot arrays, which relaxing note k
-  // brought into the cache; from_ itself is read only for chords and broken double stops.
-  const int c = graph.offsets_[k] + a;
-  from_string_ = graph.hot_string_[c];
-  from_finger_ = graph.hot_finger_[c];
-  from_frame_ = graph.hot_frame_[c];
-  from_x_m_ = graph.frame_x_m_[from_frame_];
-  const Edge& edge = graph.edges_[k];
-  for (int s = 0; s < kStringCount; ++s) crossing_[s] = graph.CrossingCost(edge, from_string_, s);
-  melody_ = !(edge.chord || edge.broken_pair || edge.broken_run);
-  if (!melody_) return;
-  const FingeringOptions& o = graph.model_.options;
-  const int from_open = from_finger_ == kOpenString;
-  from_semitones_ = graph.hot_semitones_[c];
-  shift_fixed_ = edge.discount[from_open] * o.shift_weight;
-  shift_per_m_ = edge.discount[from_open] * o.shift_weight_per_cm * 100.0;
-  shift_speed_ = edge.speed[from_open];
-  same_ = edge.same_pitch || from_open ? 0.0 : o.same_finger_weight;
-  same_fifth_ = edge.same_pitch || from_open ? 0.0 : o.same_finger_fifth_weight;
+void FingeringGraph::Step::RunCosts(const Run& run, double* costs) const {
+  VisitRunCosts(run, [costs](int i, double cost) { costs[i] = cost; });
 }
 
-void FingeringGraph::Step::RunCosts(const Run& run, double* costs) const {
-  const FingeringGraph& g = graph_;
-  const int next = g.offsets_[k_ + 1];
-  if (!melody_) {
-    const Candidate* to = &g.candidates_[next];
-    for (int b = run.begin; b < run.end; ++b) {
-      costs[b - run.begin] = g.Transition(g.edges_[k_], from_, to[b]) + to[b].unary;
-    }
-    return;
-  }
-  // The common step between two melody notes: Transition() with its terms for chords and
-  // broken double stops dropped. A run's candidates share the crossing and the same-finger
-  // effort; each pays the shift to its frame.
-  const double* unary = &g.hot_unary_[next];
-  const uint8_t* frame = &g.hot_frame_[next];
-  const double crossing = crossing_[run.string];
-  if (run.finger == kOpenString) {
-    for (int b = run.begin; b < run.end; ++b) {
-      costs[b - run.begin] = frame[b] == from_frame_ ? unary[b] + crossing : kInfiniteEffort;
-    }
-    return;
-  }
-  const double shared = crossing + SameFinger(run);
-  for (int b = run.begin; b < run.end; ++b) {
-    const double d = std::abs(g.frame_x_m_[frame[b]] - from_x_m_);
-    const double shift =
-        frame[b] != from_frame_ ? shift_fixed_ + d * (shift_per_m_ + shift_speed_ * d) : 0.0;
-    costs[b - run.begin] = unary[b] + shared + shift;
-  }
+double FingeringGraph::Step::GeneralCost(int b) const {
+  const Candidate& to = graph_.candidate(k_ + 1, b);
+  return graph_.Transition(graph_.edges_[k_], from_, to) + to.unary;
 }
 
 }  // namespace violinhand

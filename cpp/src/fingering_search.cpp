@@ -92,12 +92,14 @@ Pass BackwardPass(const FingeringGraph& graph, const std::vector<int>& offsets) 
 
 // The search's queue: a 4-ary min-heap of nodes that knows where each node sits, so that a
 // node found again more cheaply moves up in place instead of entering twice (decrease-key).
+// Keys and the nodes they belong to lie in arrays of their own, so that choosing among four
+// children reads one run of keys.
 class NodeQueue {
  public:
   struct Entry {
     double key;
     int node;
-    int note;  // the node's note, in what would be padding, so a pop need not look it up
+    int note;
   };
   explicit NodeQueue(int nodes) : where_(nodes, -1) {}
 
@@ -107,71 +109,81 @@ class NodeQueue {
     int i = where_[node];
     if (i == kTaken) return false;
     if (i < 0) {
-      i = static_cast<int>(heap_.size());
-      heap_.push_back({key, node, note});
-    } else {
-      heap_[i].key = key;
+      if (size_ == static_cast<int>(keys_.size())) {
+        keys_.resize(2 * size_ + 1);
+        items_.resize(2 * size_ + 1);
+      }
+      i = size_++;
+      items_[i] = {node, note};
     }
-    SiftUp(i);
+    SiftUp(i, key);
     return true;
   }
-  bool Empty() const { return heap_.empty(); }
-  size_t size() const { return heap_.size(); }
+  bool Empty() const { return size_ == 0; }
+  size_t size() const { return static_cast<size_t>(size_); }
 
   Entry Pop() {
-    const Entry top = heap_[0];
+    const Entry top = {keys_[0], items_[0].node, items_[0].note};
     where_[top.node] = kTaken;
-    const Entry last = heap_.back();
-    heap_.pop_back();
-    if (!heap_.empty()) {
-      heap_[0] = last;
-      SiftDown(0);
-    }
+    --size_;
+    if (size_ > 0) SiftDown(keys_[size_], items_[size_]);
     return top;
   }
 
  private:
-  void Place(int i, const Entry& e) {
-    heap_[i] = e;
-    where_[e.node] = i;
+  struct Item {
+    int node;
+    int note;  // the node's note, so that a pop need not look it up
+  };
+  void Place(int i, double key, const Item& item) {
+    keys_[i] = key;
+    items_[i] = item;
+    where_[item.node] = i;
   }
-  void SiftUp(int i) {
-    const Entry e = heap_[i];
+  // Moves the item at i, with its new `key`, up to its place.
+  void SiftUp(int i, double key) {
+    const Item item = items_[i];
     while (i > 0) {
       const int parent = (i - 1) / 4;
-      if (!(e.key < heap_[parent].key)) break;
-      Place(i, heap_[parent]);
+      if (!(key < keys_[parent])) break;
+      Place(i, keys_[parent], items_[parent]);
       i = parent;
     }
-    Place(i, e);
+    Place(i, key, item);
   }
-  void SiftDown(int i) {
-    const Entry e = heap_[i];
-    const int n = static_cast<int>(heap_.size());
-    const Entry* heap = heap_.data();
+  // Puts `item` with `key` at the root, then down to its place.
+  void SiftDown(double key, Item item) {
+    const double* keys = keys_.data();
+    int i = 0;
     while (true) {
       const int first = 4 * i + 1;
-      if (first >= n) break;
+      if (first >= size_) break;
       int best;
-      if (first + 4 <= n) {  // all four children: the smaller of two pairs
-        const int low = heap[first + 1].key < heap[first].key ? first + 1 : first;
-        const int high = heap[first + 3].key < heap[first + 2].key ? first + 3 : first + 2;
-        best = heap[high].key < heap[low].key ? high : low;
+      if (first + 4 <= size_) {
+        // All four children: the smaller of two pairs, chosen by arithmetic on the
+        // comparisons (which child wins is as good as random: a branch would be mispredicted
+        // half the time).
+        const int low = first + (keys[first + 1] < keys[first]);
+        const int high = first + 2 + (keys[first + 3] < keys[first + 2]);
+        const int take_high = -static_cast<int>(keys[high] < keys[low]);
+        best = low ^ ((low ^ high) & take_high);
       } else {
         best = first;
-        for (int c = first + 1; c < n; ++c) {
-          if (heap[c].key < heap[best].key) best = c;
+        for (int c = first + 1; c < size_; ++c) {
+          if (keys[c] < keys[best]) best = c;
         }
       }
-      if (!(heap_[best].key < e.key)) break;
-      Place(i, heap_[best]);
+      if (!(keys[best] < key)) break;
+      Place(i, keys[best], items_[best]);
       i = best;
     }
-    Place(i, e);
+    Place(i, key, item);
   }
 
   static constexpr int kTaken = -2;  // where_ of a node taken off for good
-  std::vector<Entry> heap_;
+  std::vector<double> keys_;
+  std::vector<Item> items_;
+  int size_ = 0;
   std::vector<int> where_;
 };
 
@@ -241,18 +253,6 @@ Fingering Solved(const FingeringGraph& graph, FingeringSummary* summary, Solve s
 // effort the model tells apart.
 constexpr double kRoundingMargin = 1e-12;
 
-// max_i (a[i] - b[i]) over `count` values (-infinity for none), in four independent running
-// maxima so that each does not wait for the one before.
-double LargestDifference(const double* a, const double* b, int count) {
-  double m[4] = {-kInfiniteEffort, -kInfiniteEffort, -kInfiniteEffort, -kInfiniteEffort};
-  int i = 0;
-  for (; i + 4 <= count; i += 4) {
-    for (int j = 0; j < 4; ++j) m[j] = std::max(m[j], a[i + j] - b[i + j]);
-  }
-  for (; i < count; ++i) m[0] = std::max(m[0], a[i] - b[i]);
-  return std::max(std::max(m[0], m[1]), std::max(m[2], m[3]));
-}
-
 }  // namespace
 
 Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary) {
@@ -283,11 +283,6 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
       s.initial_cost = std::min(s.initial_cost, g[c]);
     }
     int goal = -1;
-    int most_candidates = 0;
-    for (int k = 0; k < n; ++k) {
-      most_candidates = std::max(most_candidates, graph.candidate_count(k));
-    }
-    std::vector<double> step(most_candidates);
     while (!queue.Empty()) {
       s.peak_queue = std::max<int64_t>(s.peak_queue, static_cast<int64_t>(queue.size()));
       // Each state is on the queue once, and comes off with its least cost as its key.
@@ -300,49 +295,47 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
       }
       const double g_top = top.key;
       const int a = top.node - offsets[k];
-      FingeringGraph::Step from(graph, k, a);
+      const FingeringGraph::Step from(graph, k, a);
       const int first = offsets[k + 1];
       const double* unary_next = graph.unary_efforts(k + 1);
+      int generated = 0;
       for (int string = 0; string < kStringCount; ++string) {
         const int first_run = graph.first_run(k + 1, string);
         const int end_run = graph.first_run(k + 1, string + 1);
         if (first_run == end_run) continue;
         double& string_largest =
             no_gain_on_string[static_cast<size_t>(k + 1) * kStringCount + string];
-        if (no_gain(g_top + from.LowerBound(string), string_largest)) {
-          s.duplicates_pruned += graph.run(end_run - 1).end - graph.run(first_run).begin;
-          continue;
-        }
+        const FingeringGraph::Step::OnString on = from.Terms(string);
+        if (no_gain(g_top + on.crossing, string_largest)) continue;
         double largest = -kInfiniteEffort;
         for (int r = first_run; r < end_run; ++r) {
           const FingeringGraph::Run& run = graph.run(r);
-          const int count = run.end - run.begin;
-          if (!no_gain(g_top + from.LowerBound(run), no_gain_on_run[r])) {
-            from.RunCosts(run, step.data());
+          if (!no_gain(g_top + from.LowerBound(run, on), no_gain_on_run[r])) {
             double* g_next = g.data() + first + run.begin;
-            int generated = 0;
-            for (int b = 0; b < count; ++b) {
+            const double* unary = unary_next + run.begin;
+            double run_largest = -kInfiniteEffort;
+            from.VisitRunCosts(run, [&](int b, double step) {
               // A prefix ending in the same state as a cheaper one is a duplicate: the rest of
               // the cost depends on the state alone. (An impossible step costs infinity: never
               // cheaper.)
-              const double cost = g_top + step[b];
-              if (!(cost < g_next[b]) || !queue.Push(cost, first + run.begin + b, k + 1)) continue;
-              g_next[b] = cost;
-              parent[first + run.begin + b] = a;
-              ++generated;
-            }
-            s.nodes_generated += generated;
-            s.duplicates_pruned += count - generated;
-            if (generated > 0) {
-              no_gain_on_run[r] = LargestDifference(g_next, unary_next + run.begin, count);
-            }
-          } else {
-            s.duplicates_pruned += count;
+              const double cost = g_top + step;
+              if (cost < g_next[b] && queue.Push(cost, first + run.begin + b, k + 1)) {
+                g_next[b] = cost;
+                parent[first + run.begin + b] = a;
+                ++generated;
+              }
+              run_largest = std::max(run_largest, g_next[b] - unary[b]);
+            });
+            no_gain_on_run[r] = run_largest;
           }
           largest = std::max(largest, no_gain_on_run[r]);
         }
         string_largest = largest;
       }
+      // Every candidate of the next note that this prefix did not reach more cheaply is a
+      // duplicate (or impossible), whether pruned by a bound or compared one by one.
+      s.nodes_generated += generated;
+      s.duplicates_pruned += graph.candidate_count(k + 1) - generated;
     }
     if (goal < 0) {
       s.status = FingeringStatus::kInfeasible;

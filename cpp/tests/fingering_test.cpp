@@ -227,13 +227,12 @@ TEST(Fingering, StepCostsAgreeWithTransitionCosts) {
 }
 
 // The search's pruning rests on three facts about a step, checked here against
-// TransitionCost: a note's runs cover its candidates in order, each run's on one string with
-// one finger and frames within the run's range; a run's part of a step costs what the whole
-// step does there; and no step onto a run costs less than its target's unary effort plus the
-// step's lower bound for the run (infinite only where every candidate is impossible).
-TEST(Fingering, StepRunsAndLowerBoundsAgreeWithTransitionCosts) {
-  std::mt19937 rng(3);
-  const FingeringGraph graph(AdultModel(), RandomNotes(rng, 200));
+// TransitionCost (on random notes, chords among them, and on broken thirds): a note's runs
+// cover its candidates in order, each run's on one string with one finger and frames within
+// the run's range; a run's part of a step costs what the whole step does there; and no step
+// onto a run costs less than its target's unary effort plus the step's lower bound for the
+// run (infinite only where every candidate is impossible).
+void ExpectStepRunsAndBoundsAgree(const FingeringGraph& graph) {
   std::vector<double> part;
   int64_t bounded = 0, beyond_crossing = 0;
   for (int k = 0; k + 1 < graph.note_count(); ++k) {
@@ -282,6 +281,27 @@ TEST(Fingering, StepRunsAndLowerBoundsAgreeWithTransitionCosts) {
   }
   EXPECT_GT(bounded, 0);  // the bound is not trivially zero on these notes
   EXPECT_GT(beyond_crossing, 0);
+}
+
+// G major in broken thirds from G3-B3 up to B5-D6, in eighths at quarter = 120: each pair a
+// broken double stop, the pairs one run of them (the steps that are neither melody nor chord).
+std::vector<FingeringNote> BrokenThirds() {
+  const int steps[] = {2, 2, 1, 2, 2, 2, 1};
+  std::vector<int> scale = {55};
+  for (int i = 0; scale.back() < 86; ++i) scale.push_back(scale.back() + steps[i % 7]);
+  std::vector<FingeringNote> notes;
+  for (size_t i = 0; i + 2 < scale.size(); ++i) {
+    for (const int pitch : {scale[i], scale[i + 2]}) {
+      notes.push_back({pitch, 0.25 * static_cast<double>(notes.size()), 0.25, 0.5});
+    }
+  }
+  return notes;
+}
+
+TEST(Fingering, StepRunsAndLowerBoundsAgreeWithTransitionCosts) {
+  std::mt19937 rng(3);
+  ExpectStepRunsAndBoundsAgree(FingeringGraph(AdultModel(), RandomNotes(rng, 200)));
+  ExpectStepRunsAndBoundsAgree(FingeringGraph(AdultModel(), BrokenThirds()));
 }
 
 TEST(Fingering, BestFirstSearchFindsTheDynamicProgrammesOptimum) {

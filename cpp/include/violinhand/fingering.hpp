@@ -14,8 +14,11 @@
 // Units: metres along the string from the nut (violin frame x), seconds, MIDI pitches.
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <limits>
 #include <vector>
 
@@ -287,33 +290,46 @@ class FingeringGraph {
   class Step {
    public:
     Step(const FingeringGraph& graph, int k, int a);
-    /// No step onto `string` costs less than this beyond its target's unary effort: the
-    /// string crossing (every other term of a transition is >= 0).
-    double LowerBound(int string) const { return crossing_[string]; }
     /// No step onto a candidate of `run` (of note k + 1) costs less than this beyond its
-    /// unary effort: the string crossing; in a melody step also the same-finger effort and
-    /// the shift to the run's nearest frame (every other term of a transition is >= 0).
+    /// unary effort: the string crossing, the shift to the run's nearest frame and, outside
+    /// chords, the same-finger effort (every other term of a transition is >= 0).
     /// kInfiniteEffort when no candidate of the run can follow.
     double LowerBound(const Run& run) const;
+    /// What the bounds of the runs on `string` (of note k + 1) share. No step onto the
+    /// string costs less than `crossing` beyond its target's unary effort (every other term
+    /// of a transition is >= 0).
+    struct OnString {
+      double crossing = 0.0;     ///< the string crossing onto it
+      double same_finger = 0.0;  ///< the same finger's effort onto its stopped notes
+    };
+    OnString Terms(int string) const;
+    /// LowerBound(run) given Terms(run.string).
+    double LowerBound(const Run& run, const OnString& on) const;
     /// costs[b - run.begin] = TransitionCost(k, a, b) + candidate(k + 1, b).unary for the
     /// candidates b of `run`.
     void RunCosts(const Run& run, double* costs) const;
+    /// visit(b - run.begin, cost) for the candidates b of `run` in order, cost the value
+    /// RunCosts gives b: for a caller that uses each cost once, without a buffer.
+    template <typename Visit>
+    void VisitRunCosts(const Run& run, Visit&& visit) const;
 
    private:
-    // The same-finger effort of a melody step onto `run` (constant over a run).
-    double SameFinger(const Run& run) const;
+    // TransitionCost(k, a, b) + candidate(k + 1, b).unary through the general transition
+    // (chords and broken double stops).
+    double GeneralCost(int b) const;
 
     const FingeringGraph& graph_;
     int k_;
     const Candidate& from_;
-    int from_string_, from_finger_, from_semitones_, from_frame_;
+    int from_string_, from_finger_, from_semitones_;
     double from_x_m_;
     double crossing_[kStringCount];
-    // A melody step (no chord, no broken double stop): its shift effort's coefficients and
-    // the same-finger efforts.
+    // A melody step (no chord, no broken double stop) has its costs worked out here; the
+    // others through Transition(). The bounds' shift coefficients and same-finger efforts
+    // hold for every step.
     bool melody_;
     double shift_fixed_ = 0.0, shift_per_m_ = 0.0, shift_speed_ = 0.0;
-    double same_ = 0.0, same_fifth_ = 0.0;
+    double same_weights_[2] = {0.0, 0.0};  // same finger: on two notes, across a fifth
   };
 
   const FingeringModel& model() const { return model_; }
@@ -326,10 +342,18 @@ class FingeringGraph {
     bool held_together = false;  // both notes' fingers stay down together (chord or broken pair)
     bool carries_chord_fingers = false;  // k + 1 is a middle note of a chord (chord_fingers)
     bool same_pitch = false;
+    bool melody = true;          // neither chord nor broken double stop: Step works its costs out
     double crossing_factor = 1;  // 1 + crossing_fast_ioi_s / ioi
     // Shift cost = discount[o] * (w + w_cm * d) + speed[o] * d^2, o = previous note open.
     std::array<double, 2> discount{1.0, 1.0};
     std::array<double, 2> speed{0.0, 0.0};
+    // Worked out once for every Step over the edge: the string crossing by the number of
+    // strings crossed (0 in a chord); per o, the shift's terms discount[o] * w and
+    // discount[o] * w_cm (per metre), and the same finger's effort on two different notes
+    // and across a fifth (0 in a chord, where it is allowed only across a fifth, free).
+    std::array<double, kStringCount> crossing{};
+    std::array<double, 2> shift_fixed{}, shift_per_m{};
+    std::array<std::array<double, 2>, 2> same_finger{};
   };
 
   void BuildEdges(const std::vector<FingeringNote>& notes, const std::vector<int>& group);
@@ -337,43 +361,102 @@ class FingeringGraph {
                        const std::vector<ForbiddenPlacement>& forbidden);
   double ShiftCost(const Edge& edge, bool from_open, int frame_a, int frame_b) const;
   double PairStretch(const Candidate& a, const Candidate& b) const;
-  double CrossingCost(const Edge& edge, int string_a, int string_b) const;
+  static double CrossingCost(const Edge& edge, int string_a, int string_b) {
+    return edge.crossing[std::abs(string_b - string_a)];
+  }
   double Transition(const Edge& edge, const Candidate& a, const Candidate& b) const;
 
   FingeringModel model_;
   std::vector<int> order_;
+  std::vector<int> pitch_;  // per serial note
   std::vector<int> offsets_;
   std::vector<Candidate> candidates_;
   // The fields a step reads, one array each for its inner loops, and each note's runs.
-  std::vector<uint8_t> hot_string_, hot_finger_, hot_frame_, hot_semitones_;
-  std::vector<double> hot_unary_;
+  std::vector<uint8_t> hot_string_, hot_finger_, hot_semitones_;
+  std::vector<double> hot_unary_, hot_x_m_;  // hot_x_m_: frame_x_m
   std::vector<Run> runs_;
   std::vector<int> run_offsets_;  // per note and string, and one past the last
   std::vector<Edge> edges_;            // edges_[k]: serial k -> k + 1
   std::vector<double> frame_x_m_;      // x of the stop `s` semitones up, s = 0 .. highest
   std::vector<double> posture_scale_;  // per frame: its semitone's length over first position's
-  // String crossing before the edge's factor, by the number of strings crossed.
-  std::array<double, kStringCount> crossing_by_strings_{};
   int highest_semitone_ = 0;
 };
 
-inline double FingeringGraph::Step::SameFinger(const Run& run) const {
-  if (run.finger != from_finger_) return 0.0;
-  const bool fifth = run.string == from_string_ + 1 && run.semitones == from_semitones_;
-  return fifth ? same_fifth_ : same_;
+inline FingeringGraph::Step::Step(const FingeringGraph& graph, int k, int a)
+    : graph_(graph), k_(k), from_(graph.candidate(k, a)) {
+  // The step reads the candidate's fields from the hot arrays, which relaxing note k brought
+  // into the cache; from_ itself is read only for chords and broken double stops.
+  const int c = graph.offsets_[k] + a;
+  from_string_ = graph.hot_string_[c];
+  from_finger_ = graph.hot_finger_[c];
+  from_semitones_ = graph.hot_semitones_[c];
+  from_x_m_ = graph.hot_x_m_[c];
+  const Edge& edge = graph.edges_[k];
+  for (int s = 0; s < kStringCount; ++s) crossing_[s] = graph.CrossingCost(edge, from_string_, s);
+  melody_ = edge.melody;
+  const int from_open = from_finger_ == kOpenString;
+  shift_fixed_ = edge.shift_fixed[from_open];
+  shift_per_m_ = edge.shift_per_m[from_open];
+  shift_speed_ = edge.speed[from_open];
+  same_weights_[0] = edge.same_finger[from_open][0];
+  same_weights_[1] = edge.same_finger[from_open][1];
+}
+
+inline FingeringGraph::Step::OnString FingeringGraph::Step::Terms(int string) const {
+  const int stop = graph_.pitch_[k_ + 1] - graph_.model_.violin.open_pitch_midi[string];
+  // Arithmetic on the tests rather than branches: where the same finger crosses a fifth is
+  // as good as random to a branch predictor.
+  const bool fifth = (string == from_string_ + 1) & (stop == from_semitones_);
+  return {crossing_[string], same_weights_[fifth]};
+}
+
+inline double FingeringGraph::Step::LowerBound(const Run& run, const OnString& on) const {
+  // The distance from the hand's stop to the run's nearest (positive outside the run's
+  // frames: frames and their stops rise together).
+  const double d = std::max(run.x_low_m - from_x_m_, from_x_m_ - run.x_high_m);
+  const bool outside = d > 0.0;
+  // An open string keeps the hand's frame: only from a frame among the run's.
+  if (run.finger == kOpenString) return outside ? kInfiniteEffort : on.crossing;
+  // The shift grows with the distance, so the run's nearest frame costs least.
+  const double shift = shift_fixed_ + d * (shift_per_m_ + shift_speed_ * d);
+  return on.crossing + static_cast<double>(run.finger == from_finger_) * on.same_finger +
+         static_cast<double>(outside) * shift;
 }
 
 inline double FingeringGraph::Step::LowerBound(const Run& run) const {
+  return LowerBound(run, Terms(run.string));
+}
+
+template <typename Visit>
+inline void FingeringGraph::Step::VisitRunCosts(const Run& run, Visit&& visit) const {
+  const int count = run.end - run.begin;
+  if (!melody_) {
+    for (int i = 0; i < count; ++i) visit(i, GeneralCost(run.begin + i));
+    return;
+  }
+  // The common step between two melody notes: Transition() with its terms for chords and
+  // broken double stops dropped. A run's candidates share the crossing and the same-finger
+  // effort; each pays the shift to its frame (frames and their stops rise together, so the
+  // frames differ where the stops do).
+  const int first = graph_.offsets_[k_ + 1] + run.begin;
+  const double* unary = graph_.hot_unary_.data() + first;
+  const double* x_m = graph_.hot_x_m_.data() + first;
   const double crossing = crossing_[run.string];
-  if (!melody_) return crossing;
-  // An open string keeps the hand's frame: only from a frame among the run's.
-  const bool inside = run.frame_low <= from_frame_ && from_frame_ <= run.frame_high;
-  if (run.finger == kOpenString) return inside ? crossing : kInfiniteEffort;
-  const double bound = crossing + SameFinger(run);
-  if (inside) return bound;
-  // The shift grows with the distance, so the run's nearest frame costs least.
-  const double d = from_frame_ < run.frame_low ? run.x_low_m - from_x_m_ : from_x_m_ - run.x_high_m;
-  return bound + shift_fixed_ + d * (shift_per_m_ + shift_speed_ * d);
+  if (run.finger == kOpenString) {
+    for (int i = 0; i < count; ++i) {
+      visit(i, x_m[i] == from_x_m_ ? unary[i] + crossing : kInfiniteEffort);
+    }
+    return;
+  }
+  const double same_finger =
+      static_cast<double>(run.finger == from_finger_) * Terms(run.string).same_finger;
+  const double shared = crossing + same_finger;
+  for (int i = 0; i < count; ++i) {
+    const double d = std::abs(x_m[i] - from_x_m_);
+    const double shift =
+        x_m[i] != from_x_m_ ? shift_fixed_ + d * (shift_per_m_ + shift_speed_ * d) : 0.0;
+    visit(i, unary[i] + shared + shift);
+  }
 }
 
 /// A fingering in score order.
