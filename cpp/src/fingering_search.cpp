@@ -264,7 +264,7 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
     // Per run of candidates (one note, string and finger) and per note and string: the
     // largest g(b) - unary(b) over their candidates b (infinite while one is unreached). No
     // step onto a run costs less than its target's unary effort plus the step's lower bound
-    // for the run (for the string: the crossing), so a prefix whose cost plus that bound
+    // for the run (for the string: Step::OnString), so a prefix whose cost plus that bound
     // reaches the largest difference makes none of them cheaper: that part of its expansion
     // is skipped, the string whole before its runs. Prefixes come off the queue cheapest
     // first, so late ones often are.
@@ -306,7 +306,7 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
         double& string_largest =
             no_gain_on_string[static_cast<size_t>(k + 1) * kStringCount + string];
         const FingeringGraph::Step::OnString on = from.Terms(string);
-        if (no_gain(g_top + on.crossing, string_largest)) continue;
+        if (no_gain(g_top + on.bound, string_largest)) continue;
         double largest = -kInfiniteEffort;
         for (int r = first_run; r < end_run; ++r) {
           const FingeringGraph::Run& run = graph.run(r);

@@ -276,8 +276,8 @@ class FingeringGraph {
   struct Run {
     int begin = 0, end = 0;  ///< the note's candidates begin .. end - 1
     int string = 0, finger = 0;
-    int semitones = 0;                  ///< their stop above the open string
-    int frame_low = 0, frame_high = 0;  ///< their lowest and highest frame
+    int semitones = 0;                     ///< their stop above the open string
+    int frame_low = 0, frame_high = 0;     ///< their lowest and highest frame
     double x_low_m = 0.0, x_high_m = 0.0;  ///< those frames' stops: metres from the nut
   };
   /// Note k's runs on `string` are run(first_run(k, string)) .. run(first_run(k, string + 1)
@@ -291,15 +291,16 @@ class FingeringGraph {
    public:
     Step(const FingeringGraph& graph, int k, int a);
     /// No step onto a candidate of `run` (of note k + 1) costs less than this beyond its
-    /// unary effort: the string crossing, the shift to the run's nearest frame and, outside
-    /// chords, the same-finger effort (every other term of a transition is >= 0).
-    /// kInfiniteEffort when no candidate of the run can follow.
+    /// unary effort: the bound for its string (OnString), the shift to the run's nearest
+    /// frame and, outside chords, the same-finger effort (every other term of a transition
+    /// is >= 0). kInfiniteEffort when no candidate of the run can follow.
     double LowerBound(const Run& run) const;
     /// What the bounds of the runs on `string` (of note k + 1) share. No step onto the
-    /// string costs less than `crossing` beyond its target's unary effort (every other term
-    /// of a transition is >= 0).
+    /// string costs less than `bound` beyond its target's unary effort: the string crossing
+    /// and, in a broken double stop, the efforts of leaving its strings (every other term of
+    /// a transition is >= 0); kInfiniteEffort for a string a chord cannot go on to.
     struct OnString {
-      double crossing = 0.0;     ///< the string crossing onto it
+      double bound = 0.0;
       double same_finger = 0.0;  ///< the same finger's effort onto its stopped notes
     };
     OnString Terms(int string) const;
@@ -324,6 +325,7 @@ class FingeringGraph {
     int from_string_, from_finger_, from_semitones_;
     double from_x_m_;
     double crossing_[kStringCount];
+    double string_bound_[kStringCount];  // OnString::bound
     // A melody step (no chord, no broken double stop) has its costs worked out here; the
     // others through Transition(). The bounds' shift coefficients and same-finger efforts
     // hold for every step.
@@ -375,7 +377,7 @@ class FingeringGraph {
   std::vector<uint8_t> hot_string_, hot_finger_, hot_semitones_;
   std::vector<double> hot_unary_, hot_x_m_;  // hot_x_m_: frame_x_m
   std::vector<Run> runs_;
-  std::vector<int> run_offsets_;  // per note and string, and one past the last
+  std::vector<int> run_offsets_;       // per note and string, and one past the last
   std::vector<Edge> edges_;            // edges_[k]: serial k -> k + 1
   std::vector<double> frame_x_m_;      // x of the stop `s` semitones up, s = 0 .. highest
   std::vector<double> posture_scale_;  // per frame: its semitone's length over first position's
@@ -392,8 +394,26 @@ inline FingeringGraph::Step::Step(const FingeringGraph& graph, int k, int a)
   from_semitones_ = graph.hot_semitones_[c];
   from_x_m_ = graph.hot_x_m_[c];
   const Edge& edge = graph.edges_[k];
-  for (int s = 0; s < kStringCount; ++s) crossing_[s] = graph.CrossingCost(edge, from_string_, s);
+  for (int s = 0; s < kStringCount; ++s) {
+    crossing_[s] = graph.CrossingCost(edge, from_string_, s);
+    string_bound_[s] = crossing_[s];
+  }
   melody_ = edge.melody;
+  if (!melody_) {
+    // Transition()'s terms that depend on the strings alone: a chord rises one string at a
+    // time; a broken double stop pays for leaving its pair of neighbouring strings, a run of
+    // them for moving to another pair.
+    const FingeringOptions& o = graph.model_.options;
+    for (int s = 0; s < kStringCount; ++s) {
+      if (edge.chord && s != from_string_ + 1) string_bound_[s] = kInfiniteEffort;
+      if (edge.broken_pair && s != from_string_ + 1) {
+        string_bound_[s] += o.broken_double_stop_weight;
+      }
+      if (edge.broken_run && s != from_string_ - 1) {
+        string_bound_[s] += o.broken_string_pair_change_weight;
+      }
+    }
+  }
   const int from_open = from_finger_ == kOpenString;
   shift_fixed_ = edge.shift_fixed[from_open];
   shift_per_m_ = edge.shift_per_m[from_open];
@@ -407,7 +427,7 @@ inline FingeringGraph::Step::OnString FingeringGraph::Step::Terms(int string) co
   // Arithmetic on the tests rather than branches: where the same finger crosses a fifth is
   // as good as random to a branch predictor.
   const bool fifth = (string == from_string_ + 1) & (stop == from_semitones_);
-  return {crossing_[string], same_weights_[fifth]};
+  return {string_bound_[string], same_weights_[fifth]};
 }
 
 inline double FingeringGraph::Step::LowerBound(const Run& run, const OnString& on) const {
@@ -416,10 +436,10 @@ inline double FingeringGraph::Step::LowerBound(const Run& run, const OnString& o
   const double d = std::max(run.x_low_m - from_x_m_, from_x_m_ - run.x_high_m);
   const bool outside = d > 0.0;
   // An open string keeps the hand's frame: only from a frame among the run's.
-  if (run.finger == kOpenString) return outside ? kInfiniteEffort : on.crossing;
+  if (run.finger == kOpenString) return outside ? kInfiniteEffort : on.bound;
   // The shift grows with the distance, so the run's nearest frame costs least.
   const double shift = shift_fixed_ + d * (shift_per_m_ + shift_speed_ * d);
-  return on.crossing + static_cast<double>(run.finger == from_finger_) * on.same_finger +
+  return on.bound + static_cast<double>(run.finger == from_finger_) * on.same_finger +
          static_cast<double>(outside) * shift;
 }
 
