@@ -106,10 +106,11 @@ class NodeQueue {
   /// Inserts `node` (of note `note`) with `key`, or lowers its key if it is already queued.
   /// False for a node already taken off: it had its least key (only rounding can undercut it).
   bool Push(double key, int node, int note) {
-    int i = where_[node];
-    if (i == kTaken) return false;
-    if (i < 0) {
-      if (size_ == static_cast<int>(keys_.size())) {
+    const int where = where_[node];
+    if (where == kTaken) return false;
+    size_t i = static_cast<size_t>(where);
+    if (where < 0) {
+      if (size_ == keys_.size()) {
         keys_.resize(2 * size_ + 1);
         items_.resize(2 * size_ + 1);
       }
@@ -120,7 +121,7 @@ class NodeQueue {
     return true;
   }
   bool Empty() const { return size_ == 0; }
-  size_t size() const { return static_cast<size_t>(size_); }
+  size_t size() const { return size_; }
 
   Entry Pop() {
     const Entry top = {keys_[0], items_[0].node, items_[0].note};
@@ -135,16 +136,17 @@ class NodeQueue {
     int node;
     int note;  // the node's note, so that a pop need not look it up
   };
-  void Place(int i, double key, const Item& item) {
+  // (Positions are unsigned, so that their arithmetic needs no sign extension.)
+  void Place(size_t i, double key, const Item& item) {
     keys_[i] = key;
     items_[i] = item;
-    where_[item.node] = i;
+    where_[item.node] = static_cast<int>(i);
   }
   // Moves the item at i, with its new `key`, up to its place.
-  void SiftUp(int i, double key) {
+  void SiftUp(size_t i, double key) {
     const Item item = items_[i];
     while (i > 0) {
-      const int parent = (i - 1) / 4;
+      const size_t parent = (i - 1) / 4;
       if (!(key < keys_[parent])) break;
       Place(i, keys_[parent], items_[parent]);
       i = parent;
@@ -154,22 +156,23 @@ class NodeQueue {
   // Puts `item` with `key` at the root, then down to its place.
   void SiftDown(double key, Item item) {
     const double* keys = keys_.data();
-    int i = 0;
+    size_t i = 0;
     while (true) {
-      const int first = 4 * i + 1;
+      const size_t first = 4 * i + 1;
       if (first >= size_) break;
-      int best;
+      size_t best;
       if (first + 4 <= size_) {
         // All four children: the smaller of two pairs, chosen by arithmetic on the
         // comparisons (which child wins is as good as random: a branch would be mispredicted
         // half the time).
-        const int low = first + (keys[first + 1] < keys[first]);
-        const int high = first + 2 + (keys[first + 3] < keys[first + 2]);
-        const int take_high = -static_cast<int>(keys[high] < keys[low]);
-        best = low ^ ((low ^ high) & take_high);
+        const double* child = keys + first;
+        const size_t low = child[1] < child[0];
+        const size_t high = 2 + (child[3] < child[2]);
+        const size_t take_high = -static_cast<size_t>(child[high] < child[low]);
+        best = first + (low ^ ((low ^ high) & take_high));
       } else {
         best = first;
-        for (int c = first + 1; c < size_; ++c) {
+        for (size_t c = first + 1; c < size_; ++c) {
           if (keys[c] < keys[best]) best = c;
         }
       }
@@ -183,7 +186,7 @@ class NodeQueue {
   static constexpr int kTaken = -2;  // where_ of a node taken off for good
   std::vector<double> keys_;
   std::vector<Item> items_;
-  int size_ = 0;
+  size_t size_ = 0;
   std::vector<int> where_;
 };
 
@@ -298,20 +301,22 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
       const FingeringGraph::Step from(graph, k, a);
       const int first = offsets[k + 1];
       const double* unary_next = graph.unary_efforts(k + 1);
+      double* const string_largest = no_gain_on_string.data() + (k + 1) * kStringCount;
       int generated = 0;
+      int end_run = graph.first_run(k + 1, 0);
       for (int string = 0; string < kStringCount; ++string) {
-        const int first_run = graph.first_run(k + 1, string);
-        const int end_run = graph.first_run(k + 1, string + 1);
+        const int first_run = end_run;
+        end_run = graph.first_run(k + 1, string + 1);
         if (first_run == end_run) continue;
-        double& string_largest =
-            no_gain_on_string[static_cast<size_t>(k + 1) * kStringCount + string];
         const FingeringGraph::Step::OnString on = from.Terms(string);
-        if (no_gain(g_top + on.bound, string_largest)) continue;
+        if (no_gain(g_top + on.bound, string_largest[string])) continue;
         double largest = -kInfiniteEffort;
         for (int r = first_run; r < end_run; ++r) {
           const FingeringGraph::Run& run = graph.run(r);
           if (!no_gain(g_top + from.LowerBound(run, on), no_gain_on_run[r])) {
-            double* g_next = g.data() + first + run.begin;
+            const int node = first + run.begin;  // of the run's first candidate
+            double* g_next = g.data() + node;
+            int* parent_next = parent.data() + node;
             const double* unary = unary_next + run.begin;
             double run_largest = -kInfiniteEffort;
             from.VisitRunCosts(run, [&](int b, double step) {
@@ -319,9 +324,9 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
               // the cost depends on the state alone. (An impossible step costs infinity: never
               // cheaper.)
               const double cost = g_top + step;
-              if (cost < g_next[b] && queue.Push(cost, first + run.begin + b, k + 1)) {
+              if (cost < g_next[b] && queue.Push(cost, node + b, k + 1)) {
                 g_next[b] = cost;
-                parent[first + run.begin + b] = a;
+                parent_next[b] = a;
                 ++generated;
               }
               run_largest = std::max(run_largest, g_next[b] - unary[b]);
@@ -330,7 +335,7 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
           }
           largest = std::max(largest, no_gain_on_run[r]);
         }
-        string_largest = largest;
+        string_largest[string] = largest;
       }
       // Every candidate of the next note that this prefix did not reach more cheaply is a
       // duplicate (or impossible), whether pruned by a bound or compared one by one.

@@ -331,7 +331,7 @@ class FingeringGraph {
     // hold for every step.
     bool melody_;
     double shift_fixed_ = 0.0, shift_per_m_ = 0.0, shift_speed_ = 0.0;
-    double same_weights_[2] = {0.0, 0.0};  // same finger: on two notes, across a fifth
+    double same_on_string_[kStringCount];  // OnString::same_finger
   };
 
   const FingeringModel& model() const { return model_; }
@@ -394,10 +394,19 @@ inline FingeringGraph::Step::Step(const FingeringGraph& graph, int k, int a)
   from_semitones_ = graph.hot_semitones_[c];
   from_x_m_ = graph.hot_x_m_[c];
   const Edge& edge = graph.edges_[k];
+  const int from_open = from_finger_ == kOpenString;
   for (int s = 0; s < kStringCount; ++s) {
     crossing_[s] = graph.CrossingCost(edge, from_string_, s);
     string_bound_[s] = crossing_[s];
+    same_on_string_[s] = edge.same_finger[from_open][0];
   }
+  // Across a fifth (the same stop on the next string up) the same finger only rolls. (By
+  // arithmetic on the tests: where that happens is as good as random to a branch predictor.)
+  const int up = std::min(from_string_ + 1, kStringCount - 1);
+  const bool fifth =
+      (from_string_ + 1 < kStringCount) &
+      (graph.pitch_[k + 1] - graph.model_.violin.open_pitch_midi[up] == from_semitones_);
+  same_on_string_[up] = edge.same_finger[from_open][fifth];
   melody_ = edge.melody;
   if (!melody_) {
     // Transition()'s terms that depend on the strings alone: a chord rises one string at a
@@ -414,20 +423,13 @@ inline FingeringGraph::Step::Step(const FingeringGraph& graph, int k, int a)
       }
     }
   }
-  const int from_open = from_finger_ == kOpenString;
   shift_fixed_ = edge.shift_fixed[from_open];
   shift_per_m_ = edge.shift_per_m[from_open];
   shift_speed_ = edge.speed[from_open];
-  same_weights_[0] = edge.same_finger[from_open][0];
-  same_weights_[1] = edge.same_finger[from_open][1];
 }
 
 inline FingeringGraph::Step::OnString FingeringGraph::Step::Terms(int string) const {
-  const int stop = graph_.pitch_[k_ + 1] - graph_.model_.violin.open_pitch_midi[string];
-  // Arithmetic on the tests rather than branches: where the same finger crosses a fifth is
-  // as good as random to a branch predictor.
-  const bool fifth = (string == from_string_ + 1) & (stop == from_semitones_);
-  return {string_bound_[string], same_weights_[fifth]};
+  return {string_bound_[string], same_on_string_[string]};
 }
 
 inline double FingeringGraph::Step::LowerBound(const Run& run, const OnString& on) const {
