@@ -618,6 +618,7 @@ void FingeringGraph::StepCosts(int k, int a, double* costs) const {
 }
 
 void FingeringGraph::Step::RunCosts(const Run& run, double* costs) const {
+  std::fill(costs, costs + (run.end - run.begin), kInfiniteEffort);
   VisitRunCosts(run, [costs](int i, double cost) { costs[i] = cost; });
 }
 

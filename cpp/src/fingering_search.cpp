@@ -265,7 +265,8 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
     std::vector<double> g(offsets.back(), kInfiniteEffort);
     std::vector<int> parent(offsets.back(), -1);
     // Per run of candidates (one note, string and finger) and per note and string: the
-    // largest g(b) - unary(b) over their candidates b (infinite while one is unreached). No
+    // largest g(b) - unary(b) over their candidates b (infinite while one is unreached), or
+    // more (an open string's run keeps its value where a step reached only some). No
     // step onto a run costs less than its target's unary effort plus the step's lower bound
     // for the run (for the string: Step::OnString), so a prefix whose cost plus that bound
     // reaches the largest difference makes none of them cheaper: that part of its expansion
@@ -319,7 +320,7 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
             int* parent_next = parent.data() + node;
             const double* unary = unary_next + run.begin;
             double run_largest = -kInfiniteEffort;
-            from.VisitRunCosts(run, [&](int b, double step) {
+            const bool all = from.VisitRunCosts(run, [&](int b, double step) {
               // A prefix ending in the same state as a cheaper one is a duplicate: the rest of
               // the cost depends on the state alone. (An impossible step costs infinity: never
               // cheaper.)
@@ -331,7 +332,8 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
               }
               run_largest = std::max(run_largest, g_next[b] - unary[b]);
             });
-            no_gain_on_run[r] = run_largest;
+            // Candidates left out kept their g: the run's former largest covers them.
+            no_gain_on_run[r] = all ? run_largest : std::max(run_largest, no_gain_on_run[r]);
           }
           largest = std::max(largest, no_gain_on_run[r]);
         }

@@ -310,9 +310,11 @@ class FingeringGraph {
     /// candidates b of `run`.
     void RunCosts(const Run& run, double* costs) const;
     /// visit(b - run.begin, cost) for the candidates b of `run` in order, cost the value
-    /// RunCosts gives b: for a caller that uses each cost once, without a buffer.
+    /// RunCosts gives b: for a caller that uses each cost once, without a buffer. Candidates
+    /// of an open string outside the frame of a (which cost infinity) may be left out: false
+    /// when some were.
     template <typename Visit>
-    void VisitRunCosts(const Run& run, Visit&& visit) const;
+    bool VisitRunCosts(const Run& run, Visit&& visit) const;
 
    private:
     // TransitionCost(k, a, b) + candidate(k + 1, b).unary through the general transition
@@ -450,11 +452,11 @@ inline double FingeringGraph::Step::LowerBound(const Run& run) const {
 }
 
 template <typename Visit>
-inline void FingeringGraph::Step::VisitRunCosts(const Run& run, Visit&& visit) const {
+inline bool FingeringGraph::Step::VisitRunCosts(const Run& run, Visit&& visit) const {
   const int count = run.end - run.begin;
   if (!melody_) {
     for (int i = 0; i < count; ++i) visit(i, GeneralCost(run.begin + i));
-    return;
+    return true;
   }
   // The common step between two melody notes: Transition() with its terms for chords and
   // broken double stops dropped. A run's candidates share the crossing and the same-finger
@@ -465,10 +467,12 @@ inline void FingeringGraph::Step::VisitRunCosts(const Run& run, Visit&& visit) c
   const double* x_m = graph_.hot_x_m_.data() + first;
   const double crossing = crossing_[run.string];
   if (run.finger == kOpenString) {
-    for (int i = 0; i < count; ++i) {
-      visit(i, x_m[i] == from_x_m_ ? unary[i] + crossing : kInfiniteEffort);
+    // An open string keeps the hand's frame: its candidates there (they come frames rising).
+    for (const double* here = std::lower_bound(x_m, x_m + count, from_x_m_);
+         here != x_m + count && *here == from_x_m_; ++here) {
+      visit(static_cast<int>(here - x_m), unary[here - x_m] + crossing);
     }
-    return;
+    return false;
   }
   const double same_finger =
       static_cast<double>(run.finger == from_finger_) * Terms(run.string).same_finger;
@@ -479,6 +483,7 @@ inline void FingeringGraph::Step::VisitRunCosts(const Run& run, Visit&& visit) c
         x_m[i] != from_x_m_ ? shift_fixed_ + d * (shift_per_m_ + shift_speed_ * d) : 0.0;
     visit(i, unary[i] + shared + shift);
   }
+  return true;
 }
 
 /// A fingering in score order.
