@@ -509,9 +509,8 @@ void FingeringGraph::BuildCandidates(const std::vector<FingeringNote>& notes,
   }
   // The fields a step reads, and each note's runs (one string, one finger), string by string.
   for (const Candidate& cand : candidates_) {
-    hot_string_.push_back(static_cast<uint8_t>(cand.string));
-    hot_finger_.push_back(static_cast<uint8_t>(cand.finger));
-    hot_semitones_.push_back(static_cast<uint8_t>(cand.semitones));
+    hot_placement_.push_back({static_cast<uint8_t>(cand.string), static_cast<uint8_t>(cand.finger),
+                              static_cast<uint8_t>(cand.semitones)});
     hot_unary_.push_back(cand.unary);
     hot_x_m_.push_back(cand.frame_x_m);
   }
@@ -525,17 +524,23 @@ void FingeringGraph::BuildCandidates(const std::vector<FingeringNote>& notes,
         const Candidate& cand = candidates_[c];
         const int b = c - offsets_[k];
         if (static_cast<int>(runs_.size()) == first || runs_.back().finger != cand.finger) {
-          runs_.push_back({b, b, string, cand.finger, cand.semitones, cand.frame, cand.frame,
-                           cand.frame_x_m, cand.frame_x_m});
+          Run run;
+          run.begin = run.end = b;
+          run.x_low_m = run.x_high_m = cand.frame_x_m;
+          run.string = static_cast<uint8_t>(string);
+          run.finger = static_cast<uint8_t>(cand.finger);
+          run.semitones = static_cast<uint8_t>(cand.semitones);
+          run.frame_low = run.frame_high = static_cast<uint8_t>(cand.frame);
+          runs_.push_back(run);
         }
         Run& run = runs_.back();
         run.end = b + 1;
         if (cand.frame < run.frame_low) {
-          run.frame_low = cand.frame;
+          run.frame_low = static_cast<uint8_t>(cand.frame);
           run.x_low_m = cand.frame_x_m;
         }
         if (cand.frame > run.frame_high) {
-          run.frame_high = cand.frame;
+          run.frame_high = static_cast<uint8_t>(cand.frame);
           run.x_high_m = cand.frame_x_m;
         }
       }

@@ -157,28 +157,32 @@ class NodeQueue {
   void SiftDown(double key, Item item) {
     const double* keys = keys_.data();
     size_t i = 0;
-    while (true) {
-      const size_t first = 4 * i + 1;
-      if (first >= size_) break;
-      size_t best;
-      if (first + 4 <= size_) {
-        // All four children: the smaller of two pairs, chosen by arithmetic on the
-        // comparisons (which child wins is as good as random: a branch would be mispredicted
-        // half the time).
-        const double* child = keys + first;
-        const size_t low = child[1] < child[0];
-        const size_t high = 2 + (child[3] < child[2]);
-        const size_t take_high = -static_cast<size_t>(child[high] < child[low]);
-        best = first + (low ^ ((low ^ high) & take_high));
-      } else {
-        best = first;
-        for (size_t c = first + 1; c < size_; ++c) {
-          if (keys[c] < keys[best]) best = c;
-        }
-      }
-      if (!(keys[best] < key)) break;
-      Place(i, keys[best], items_[best]);
+    size_t first = 1;
+    // While there are four children: the smaller of two pairs, chosen by arithmetic on the
+    // comparisons (which child wins is as good as random: a branch would be mispredicted
+    // half the time).
+    for (; first + 4 <= size_; first = 4 * i + 1) {
+      const double* child = keys + first;
+      const size_t low = child[1] < child[0];
+      const double low_key = std::min(child[0], child[1]);
+      const size_t high = 2 + (child[3] < child[2]);
+      const double high_key = std::min(child[2], child[3]);
+      const size_t take_high = -static_cast<size_t>(high_key < low_key);
+      const double best_key = std::min(low_key, high_key);
+      if (!(best_key < key)) break;
+      const size_t best = first + (low ^ ((low ^ high) & take_high));
+      Place(i, best_key, items_[best]);
       i = best;
+    }
+    if (first < size_ && first + 4 > size_) {
+      size_t best = first;
+      for (size_t c = first + 1; c < size_; ++c) {
+        if (keys[c] < keys[best]) best = c;
+      }
+      if (keys[best] < key) {
+        Place(i, keys[best], items_[best]);
+        i = best;
+      }
     }
     Place(i, key, item);
   }

@@ -272,13 +272,14 @@ class FingeringGraph {
   static constexpr int kMaxFrames = 64;
 
   /// A run of one note's candidates: those on one string with one finger (or open), which
-  /// come together, frames rising. The search bounds a step's cost run by run.
+  /// come together, frames rising. The search bounds a step's cost run by run. (Small
+  /// fields, 32 bytes: the search reads the runs of many notes in turn.)
   struct Run {
-    int begin = 0, end = 0;  ///< the note's candidates begin .. end - 1
-    int string = 0, finger = 0;
-    int semitones = 0;                     ///< their stop above the open string
-    int frame_low = 0, frame_high = 0;     ///< their lowest and highest frame
-    double x_low_m = 0.0, x_high_m = 0.0;  ///< those frames' stops: metres from the nut
+    int begin = 0, end = 0;                ///< the note's candidates begin .. end - 1
+    double x_low_m = 0.0, x_high_m = 0.0;  ///< stops of frame_low, frame_high: m from the nut
+    uint8_t string = 0, finger = 0;
+    uint8_t semitones = 0;                  ///< their stop above the open string
+    uint8_t frame_low = 0, frame_high = 0;  ///< their lowest and highest frame
   };
   /// Note k's runs on `string` are run(first_run(k, string)) .. run(first_run(k, string + 1)
   /// - 1); string = 0 .. kStringCount (first_run(k, kStringCount) = first_run(k + 1, 0)).
@@ -376,7 +377,10 @@ class FingeringGraph {
   std::vector<int> offsets_;
   std::vector<Candidate> candidates_;
   // The fields a step reads, one array each for its inner loops, and each note's runs.
-  std::vector<uint8_t> hot_string_, hot_finger_, hot_semitones_;
+  struct HotPlacement {  // together: a step reads them at once
+    uint8_t string, finger, semitones;
+  };
+  std::vector<HotPlacement> hot_placement_;
   std::vector<double> hot_unary_, hot_x_m_;  // hot_x_m_: frame_x_m
   std::vector<Run> runs_;
   std::vector<int> run_offsets_;       // per note and string, and one past the last
@@ -391,9 +395,10 @@ inline FingeringGraph::Step::Step(const FingeringGraph& graph, int k, int a)
   // The step reads the candidate's fields from the hot arrays, which relaxing note k brought
   // into the cache; from_ itself is read only for chords and broken double stops.
   const int c = graph.offsets_[k] + a;
-  from_string_ = graph.hot_string_[c];
-  from_finger_ = graph.hot_finger_[c];
-  from_semitones_ = graph.hot_semitones_[c];
+  const HotPlacement& placement = graph.hot_placement_[c];
+  from_string_ = placement.string;
+  from_finger_ = placement.finger;
+  from_semitones_ = placement.semitones;
   from_x_m_ = graph.hot_x_m_[c];
   const Edge& edge = graph.edges_[k];
   const int from_open = from_finger_ == kOpenString;
