@@ -622,11 +622,6 @@ void FingeringGraph::StepCosts(int k, int a, double* costs) const {
   }
 }
 
-void FingeringGraph::Step::RunCosts(const Run& run, double* costs) const {
-  std::fill(costs, costs + (run.end - run.begin), kInfiniteEffort);
-  VisitRunCosts(run, [costs](int i, double cost) { costs[i] = cost; });
-}
-
 double FingeringGraph::Step::GeneralCost(int b) const {
   const Candidate& to = graph_.candidate(k_ + 1, b);
   return graph_.Transition(graph_.edges_[k_], from_, to) + to.unary;

@@ -324,7 +324,7 @@ Fingering SolveBestFirst(const FingeringGraph& graph, FingeringSummary* summary)
             int* parent_next = parent.data() + node;
             const double* unary = unary_next + run.begin;
             double run_largest = -kInfiniteEffort;
-            const bool all = from.VisitRunCosts(run, [&](int b, double step) {
+            const bool all = from.VisitRunCosts<false>(run, [&](int b, double step) {
               // A prefix ending in the same state as a cheaper one is a duplicate: the rest of
               // the cost depends on the state alone. (An impossible step costs infinity: never
               // cheaper.)

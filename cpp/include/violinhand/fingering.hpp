@@ -311,10 +311,10 @@ class FingeringGraph {
     /// candidates b of `run`.
     void RunCosts(const Run& run, double* costs) const;
     /// visit(b - run.begin, cost) for the candidates b of `run` in order, cost the value
-    /// RunCosts gives b: for a caller that uses each cost once, without a buffer. Candidates
-    /// of an open string outside the frame of a (which cost infinity) may be left out: false
-    /// when some were.
-    template <typename Visit>
+    /// RunCosts gives b: for a caller that uses each cost once, without a buffer. Unless
+    /// `kEvery`, candidates of an open string outside the frame of a (which cost infinity)
+    /// are left out: false when some were.
+    template <bool kEvery, typename Visit>
     bool VisitRunCosts(const Run& run, Visit&& visit) const;
 
    private:
@@ -456,7 +456,7 @@ inline double FingeringGraph::Step::LowerBound(const Run& run) const {
   return LowerBound(run, Terms(run.string));
 }
 
-template <typename Visit>
+template <bool kEvery, typename Visit>
 inline bool FingeringGraph::Step::VisitRunCosts(const Run& run, Visit&& visit) const {
   const int count = run.end - run.begin;
   if (!melody_) {
@@ -473,6 +473,12 @@ inline bool FingeringGraph::Step::VisitRunCosts(const Run& run, Visit&& visit) c
   const double crossing = crossing_[run.string];
   if (run.finger == kOpenString) {
     // An open string keeps the hand's frame: its candidates there (they come frames rising).
+    if (kEvery) {
+      for (int i = 0; i < count; ++i) {
+        visit(i, x_m[i] == from_x_m_ ? unary[i] + crossing : kInfiniteEffort);
+      }
+      return true;
+    }
     for (const double* here = std::lower_bound(x_m, x_m + count, from_x_m_);
          here != x_m + count && *here == from_x_m_; ++here) {
       visit(static_cast<int>(here - x_m), unary[here - x_m] + crossing);
@@ -489,6 +495,10 @@ inline bool FingeringGraph::Step::VisitRunCosts(const Run& run, Visit&& visit) c
     visit(i, unary[i] + shared + shift);
   }
   return true;
+}
+
+inline void FingeringGraph::Step::RunCosts(const Run& run, double* costs) const {
+  VisitRunCosts<true>(run, [costs](int i, double cost) { costs[i] = cost; });
 }
 
 /// A fingering in score order.
