@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "violinhand/mlp.hpp"
+#include "violinhand/motion/wrist_networks.hpp"
 #include "violinhand/random.hpp"
 
 namespace violinhand {
@@ -134,41 +135,34 @@ void BM_MlpNetworkSetEpoch(benchmark::State& state) {
 }
 
 const std::vector<int> k33{3, 3}, k363{3, 6, 3}, k63{6, 3}, k663{6, 6, 3};
-// Issue 4's "modern" single network: four fingertips and four active flags in, wrist out.
-const std::vector<int> kModern{16, 64, 64, 6};
-const std::vector<Activation> kModernActivations{Activation::kTanh, Activation::kTanh,
-                                                 Activation::kLinear};
-const std::vector<Activation> kModernReluActivations{Activation::kRelu, Activation::kRelu,
-                                                     Activation::kLinear};
-
-TrainOptions ModernOptions() {
-  TrainOptions options;
-  options.optimizer = Optimizer::kAdam;
-  options.learning_rate = 1e-3;
-  options.batch_size = 32;
-  return options;
-}
+// The single network (wrist_networks.hpp, python/violinhand/training.py SINGLE_HIDDEN): four
+// fingertips and four active flags in, three hidden layers of 128, the wrist out.
+const std::vector<int> kSingle{16, 128, 128, 128, 6};
+const std::vector<Activation> kSingleActivations{Activation::kTanh, Activation::kTanh,
+                                                 Activation::kTanh, Activation::kLinear};
+const std::vector<Activation> kSingleReluActivations{Activation::kRelu, Activation::kRelu,
+                                                     Activation::kRelu, Activation::kLinear};
 
 BENCHMARK_CAPTURE(BM_MlpForward, 3-3, k33, Sigmoids(k33));
 BENCHMARK_CAPTURE(BM_MlpForward, 3-6-3, k363, Sigmoids(k363));
 BENCHMARK_CAPTURE(BM_MlpForward, 6-3, k63, Sigmoids(k63));
 BENCHMARK_CAPTURE(BM_MlpForward, 6-6-3, k663, Sigmoids(k663));
-BENCHMARK_CAPTURE(BM_MlpForward, 16-64-64-6/tanh, kModern, kModernActivations);
-BENCHMARK_CAPTURE(BM_MlpForward, 16-64-64-6/relu, kModern, kModernReluActivations);
+BENCHMARK_CAPTURE(BM_MlpForward, 16-128x3-6/tanh, kSingle, kSingleActivations);
+BENCHMARK_CAPTURE(BM_MlpForward, 16-128x3-6/relu, kSingle, kSingleReluActivations);
 
 BENCHMARK_CAPTURE(BM_MlpBackpropStep, 3-3, k33, Sigmoids(k33));
 BENCHMARK_CAPTURE(BM_MlpBackpropStep, 3-6-3, k363, Sigmoids(k363));
 BENCHMARK_CAPTURE(BM_MlpBackpropStep, 6-3, k63, Sigmoids(k63));
 BENCHMARK_CAPTURE(BM_MlpBackpropStep, 6-6-3, k663, Sigmoids(k663));
-BENCHMARK_CAPTURE(BM_MlpBackpropStep, 16-64-64-6/tanh, kModern, kModernActivations);
-BENCHMARK_CAPTURE(BM_MlpBackpropStep, 16-64-64-6/relu, kModern, kModernReluActivations);
+BENCHMARK_CAPTURE(BM_MlpBackpropStep, 16-128x3-6/tanh, kSingle, kSingleActivations);
+BENCHMARK_CAPTURE(BM_MlpBackpropStep, 16-128x3-6/relu, kSingle, kSingleReluActivations);
 
 BENCHMARK_CAPTURE(BM_MlpTrainEpoch, 3-6-3/online, k363, Sigmoids(k363), TrainOptions())
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_MlpTrainEpoch, 6-6-3/online, k663, Sigmoids(k663), TrainOptions())
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_MlpTrainEpoch, 16-64-64-6/tanh/adam32, kModern, kModernActivations,
-                  ModernOptions())
+BENCHMARK_CAPTURE(BM_MlpTrainEpoch, 16-128x3-6/tanh/adam128, kSingle, kSingleActivations,
+                  WristTrainOptions::SingleNetworkTrainOptions().train)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MlpNetworkSetEpoch)->Unit(benchmark::kMillisecond);
 

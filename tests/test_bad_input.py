@@ -27,7 +27,7 @@ import numpy as np
 import pytest
 
 import violinhand
-from violinhand import _core, cli, files, preview, usd
+from violinhand import _core, cli, files, preview, training, usd
 from violinhand.score import Score, render_fingered_svg, write_fingered_musicxml
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -673,6 +673,23 @@ def test_network_files_that_are_not_ours_are_value_errors(tmp_path: Path) -> Non
         violinhand.load_networks(tmp_path)
     with pytest.raises(FileNotFoundError, match="missing.npz"):
         violinhand.load_networks(tmp_path / "missing.npz")
+
+
+def test_wrist_networks_of_another_output_convention_are_refused(tmp_path: Path) -> None:
+    # The package's weights as an older version wrote them: no attribute saying that the
+    # position outputs are measured from the pads.
+    networks = violinhand.load_networks(training.DEFAULT_WEIGHTS)
+    violinhand.save_networks(tmp_path / "old.npz", networks)
+    violinhand.save_networks(tmp_path / "other.npz", networks, {"wrist_position": "absolute"})
+    for name, said in (("old.npz", "older version"), ("other.npz", "absolute")):
+        for load in (training.load_wrist_networks, training.load_labellers):
+            with pytest.raises(ValueError, match=f"{said}.*train them again"):
+                load(tmp_path / name)
+    with pytest.raises(ValueError, match="older version"):
+        violinhand.animate(violinhand.load_score(OCTAVES), networks=tmp_path / "old.npz")
+    np.savez(tmp_path / "bad.npz", format_version=np.array(2), **{"attributes/x": np.array([1.0])})
+    with pytest.raises(ValueError, match="attribute 'x' is not a str"):
+        violinhand.load_networks(tmp_path / "bad.npz")
 
 
 def test_a_malformed_network_in_a_file_is_named(tmp_path: Path) -> None:

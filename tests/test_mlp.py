@@ -7,6 +7,7 @@ import pytest
 
 import violinhand
 from violinhand import Mlp, load_networks, save_networks
+from violinhand.mlp_io import load_attributes
 
 ACTIVATIONS = {
     "binary_sigmoid": lambda s: 1.0 / (1.0 + np.exp(-s)),
@@ -175,7 +176,7 @@ def test_forward_equals_a_numpy_forward_from_the_saved_file(
     path = tmp_path / "weights.npz"
     save_networks(path, {"paper": trained_network(x, y), "modern": modern})
     with np.load(path, allow_pickle=False) as data:
-        assert int(data["format_version"]) == 1
+        assert int(data["format_version"]) == 2
         assert data["paper/layer0/weights"].shape == (6, 3)
         assert data["paper/activations"].dtype.kind == "U"
         files = {
@@ -186,6 +187,27 @@ def test_forward_equals_a_numpy_forward_from_the_saved_file(
         np.testing.assert_allclose(
             net.forward(x), numpy_forward(files[name], x), rtol=1e-13, atol=1e-13
         )
+
+
+def test_attributes_round_trip_and_version_1_files_still_load(
+    tmp_path: Path, examples: tuple[np.ndarray, np.ndarray]
+) -> None:
+    net = trained_network(*examples)
+    path = tmp_path / "weights.npz"
+    save_networks(path, {"a": net}, {"units": "metres", "note": "from the test"})
+    assert load_attributes(path) == {"units": "metres", "note": "from the test"}
+    assert list(load_networks(path)) == ["a"]
+    # A version 1 file, written with numpy alone: the same networks, no attributes.
+    old = tmp_path / "version1.npz"
+    np.savez(old, format_version=np.array(1), **{f"a/{k}": v for k, v in net.to_arrays().items()})
+    assert load_attributes(old) == {}
+    np.testing.assert_array_equal(
+        load_networks(old)["a"].forward(examples[0]), net.forward(examples[0])
+    )
+    with pytest.raises(ValueError, match="attribute"):
+        save_networks(tmp_path / "b.npz", {"a": net}, {"a/b": "x"})
+    with pytest.raises(ValueError, match="network name"):
+        save_networks(tmp_path / "b.npz", {"attributes": net})
 
 
 def test_save_is_atomic(

@@ -199,13 +199,16 @@ def test_the_shipped_weights_load_and_match_a_numpy_forward_pass() -> None:
         lowest, highest = down[0] + 1, down[-1] + 1
         name = str(lowest) if lowest == highest else f"{lowest}{highest}"
         x = targets[n, down[[0, -1]]].ravel() if lowest != highest else targets[n, down[0]]
+        # The position is measured from the mean of the pad targets the member reads.
+        anchor = targets[n, down[[0, -1]]].mean(axis=0)
         expected = np.concatenate(
             [
-                _numpy_forward(data, f"position_{name}", x),
+                anchor + _numpy_forward(data, f"position_{name}", x),
                 _numpy_forward(data, f"orientation_{name}", x),
             ]
         )
         np.testing.assert_allclose(predicted[n], expected, rtol=0, atol=1e-12)
+    assert str(data["attributes/wrist_position"]) == "offset_from_pad_mean"
     # The single network is shipped beside the set.
     single = violinhand.load_wrist_networks(kind="single")
     flags = constrained.astype(float)
@@ -213,6 +216,7 @@ def test_the_shipped_weights_load_and_match_a_numpy_forward_pass() -> None:
     centre = (-offset / scale)[:12].reshape(4, 3)
     x = np.where(constrained[:, :, None], targets, centre).reshape(count, 12)
     expected = _numpy_forward(data, "single", np.concatenate([x, flags], axis=1))
+    expected[:, :3] += (targets * flags[:, :, None]).sum(axis=1) / flags.sum(axis=1)[:, None]
     np.testing.assert_allclose(single.predict(targets, constrained), expected, rtol=0, atol=1e-12)
     # No constrained finger, no prediction.
     none = networks.predict(targets[:2], np.zeros((2, 4), dtype=bool))

@@ -227,6 +227,26 @@ void WristNetworks::Inputs(const FrameTargets& targets,
   }
 }
 
+glm::dvec3 WristNetworks::PositionAnchor(const FrameTargets& targets,
+                                         const std::array<bool, kFingerCount>& constrained) const {
+  std::array<bool, kFingerCount> read = constrained;
+  if (kind_ == WristNetworkKind::kPaperSet) {
+    const int member = WristNetworkMember(constrained);
+    if (member < 0) throw std::invalid_argument("no constrained finger: no member applies");
+    read = {};
+    for (const int f : kMemberFingers[member]) read[f] = true;
+  }
+  glm::dvec3 sum(0.0);
+  int count = 0;
+  for (int f = 0; f < kFingerCount; ++f) {
+    if (!read[f]) continue;
+    sum += targets.target[f];
+    ++count;
+  }
+  if (count == 0) throw std::invalid_argument("no constrained finger: no anchor");
+  return sum / static_cast<double>(count);
+}
+
 bool WristNetworks::Predict(const FrameTargets& targets, WristNetworkWorkspace& workspace,
                             WristParameters* p) const {
   const int member = WristNetworkMember(targets.pad_constrained);
@@ -240,6 +260,8 @@ bool WristNetworks::Predict(const FrameTargets& targets, WristNetworkWorkspace& 
     Forward(networks_[2 * member + 1], workspace.networks[2 * member + 1], workspace.input.data(),
             p->data() + kPositionOutputs);
   }
+  const glm::dvec3 anchor = PositionAnchor(targets, targets.pad_constrained);
+  for (int c = 0; c < kCoordinates; ++c) (*p)[c] += anchor[c];
   return true;
 }
 
@@ -540,9 +562,9 @@ void WristTrainOptions::Validate() const {
 WristTrainOptions WristTrainOptions::SingleNetworkTrainOptions() {
   WristTrainOptions options;
   options.train.optimizer = Optimizer::kAdam;
-  options.train.learning_rate = 1e-3;
-  options.train.batch_size = 32;
-  options.train.learning_rate_decay = 0.99;
+  options.train.learning_rate = 2e-3;
+  options.train.batch_size = 128;
+  options.train.learning_rate_decay = 0.985;
   options.train.validation_patience = 30;
   return options;
 }
@@ -594,9 +616,11 @@ WristTrainSummary TrainWristNetworks(WristNetworks& networks,
             const WristExample& e = examples[order[r]];
             networks.Inputs(e.targets, e.targets.pad_constrained,
                             &set.inputs[static_cast<size_t>(r - begin) * net.input_size()]);
+            const glm::dvec3 anchor = networks.PositionAnchor(e.targets, e.targets.pad_constrained);
             for (int o = 0; o < outputs; ++o) {
+              const int parameter = output_offset + o;
               set.targets[static_cast<size_t>(r - begin) * outputs + o] =
-                  e.wrist[output_offset + o];
+                  e.wrist[parameter] - (parameter < kPositionOutputs ? anchor[parameter] : 0.0);
             }
           }
           return set;

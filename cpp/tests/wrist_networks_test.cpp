@@ -114,7 +114,8 @@ TEST(WristNetworks, ThePaperSetHasThePapersTopologies) {
   EXPECT_THROW(WristNetworks::Single({}, Activation::kTanh, 1), std::invalid_argument);
 }
 
-TEST(WristNetworks, PredictIsTheChosenMembersForwardPass) {
+// The position outputs are measured from the mean of the pad targets the network reads.
+TEST(WristNetworks, PredictIsTheChosenMembersForwardPassFromItsPads) {
   Fixture fx;
   const WristNetworks set = WristNetworks::PaperSet(7);
   WristNetworkWorkspace workspace = set.MakeWorkspace();
@@ -129,7 +130,7 @@ TEST(WristNetworks, PredictIsTheChosenMembersForwardPass) {
   std::vector<double> position = ReferenceForward(set.network(2 * m3), {t.x, t.y, t.z});
   std::vector<double> orientation = ReferenceForward(set.network(2 * m3 + 1), {t.x, t.y, t.z});
   for (int i = 0; i < 3; ++i) {
-    EXPECT_NEAR(p[i], position[i], 1e-14);
+    EXPECT_NEAR(p[i], t[i] + position[i], 1e-14);
     EXPECT_NEAR(p[3 + i], orientation[i], 1e-14);
   }
   ASSERT_TRUE(set.Predict(three, workspace, &p));
@@ -139,7 +140,7 @@ TEST(WristNetworks, PredictIsTheChosenMembersForwardPass) {
   position = ReferenceForward(set.network(2 * m14), {a.x, a.y, a.z, b.x, b.y, b.z});
   orientation = ReferenceForward(set.network(2 * m14 + 1), {a.x, a.y, a.z, b.x, b.y, b.z});
   for (int i = 0; i < 3; ++i) {
-    EXPECT_NEAR(p[i], position[i], 1e-14);
+    EXPECT_NEAR(p[i], 0.5 * (a[i] + b[i]) + position[i], 1e-14);
     EXPECT_NEAR(p[3 + i], orientation[i], 1e-14);
   }
   // The finger in between does not change the prediction.
@@ -185,7 +186,17 @@ TEST(WristNetworks, TheSingleNetworkReadsInactiveFingersAtTheirRangesCentre) {
   WristParameters p;
   ASSERT_TRUE(single.Predict(t, workspace, &p));
   const std::vector<double> expected = ReferenceForward(net, {input.begin(), input.end()});
-  for (int i = 0; i < 6; ++i) EXPECT_NEAR(p[i], expected[i], 1e-13);
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_NEAR(p[i], (i < 3 ? t.target[1][i] : 0.0) + expected[i], 1e-13);
+  }
+  // Two fingers down: measured from their mean.
+  const FrameTargets two = Stopped(fx.violin, StopDistance(fx.violin, 2), {{0, 1, 2}, {3, 0, 7}});
+  single.Inputs(two, two.pad_constrained, input.data());
+  ASSERT_TRUE(single.Predict(two, workspace, &p));
+  const std::vector<double> from_pads = ReferenceForward(net, {input.begin(), input.end()});
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(p[i], 0.5 * (two.target[0][i] + two.target[3][i]) + from_pads[i], 1e-13);
+  }
 }
 
 TEST(WristNetworks, NamedNetworksRoundTripAndMisfitsAreRejected) {

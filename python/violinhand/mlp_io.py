@@ -7,6 +7,10 @@ Format version 1 (also documented in cpp/include/violinhand/mlp.hpp): the key
 "input_offset" (n[0],), "output_scale" and "output_offset" (n[L],). The network computes
 u = input_scale * x + input_offset, h[l+1] = f_l(W_l h[l] + b_l), y = (h[L] - output_offset)
 / output_scale, with f one of binary_sigmoid 1/(1+e^-s), tanh, relu max(0, s), linear s.
+
+Format version 2 adds attributes: "attributes/<key>" str scalars that say how the networks'
+numbers are to be read (the wrist networks': training.WRIST_POSITION_ATTRIBUTE). Version 1
+files are still read; they have no attributes.
 """
 
 from __future__ import annotations
@@ -22,20 +26,32 @@ import numpy as np
 from violinhand import files
 from violinhand._core import Mlp
 
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+READABLE_VERSIONS = (1, 2)
 FORMAT_KEY = "format_version"
+ATTRIBUTES = "attributes"
 
 
-def save_networks(path: str | os.PathLike[str], networks: Mapping[str, Mlp]) -> None:
-    """Write `networks` to the .npz file `path`, atomically: readers see the old file or the
-    whole new one, never a part (written beside it, then renamed over it). A path that cannot
-    be written is an error before anything is done (violinhand.files.check_output_path)."""
+def save_networks(
+    path: str | os.PathLike[str],
+    networks: Mapping[str, Mlp],
+    attributes: Mapping[str, str] | None = None,
+) -> None:
+    """Write `networks` and the str `attributes` to the .npz file `path`, atomically: readers
+    see the old file or the whole new one, never a part (written beside it, then renamed over
+    it). A path that cannot be written is an error before anything is done
+    (violinhand.files.check_output_path)."""
     target = files.check_output_path(path, (".npz",))
     arrays: dict[str, np.ndarray] = {FORMAT_KEY: np.array(FORMAT_VERSION, dtype=np.int64)}
+    for key, value in (attributes or {}).items():
+        if not key or "/" in key or not isinstance(value, str):
+            raise ValueError(f"attribute must be a str under a key without '/', got {key!r}")
+        arrays[f"{ATTRIBUTES}/{key}"] = np.array(value)
     for name, net in networks.items():
-        if not name or "/" in name or name == FORMAT_KEY:
+        if not name or "/" in name or name in (FORMAT_KEY, ATTRIBUTES):
             raise ValueError(
-                f"network name must be non-empty, without '/', not {FORMAT_KEY!r}; got {name!r}"
+                f"network name must be non-empty, without '/', not {FORMAT_KEY!r} or "
+                f"{ATTRIBUTES!r}; got {name!r}"
             )
         for key, value in net.to_arrays().items():
             arrays[f"{name}/{key}"] = value
@@ -53,6 +69,25 @@ def load_networks(path: str | os.PathLike[str]) -> dict[str, Mlp]:
         ValueError: the file is not a violinhand network file (numpy's reason is given), or
             a network in it is malformed.
     """
+    grouped, _ = _read(path)
+    label = repr(os.fspath(path))
+    networks = {}
+    for name, arrays in grouped.items():
+        try:
+            networks[name] = Mlp.from_arrays(arrays)
+        except ValueError as error:
+            raise ValueError(f"network {name!r} in {label}: {error}") from error
+    return networks
+
+
+def load_attributes(path: str | os.PathLike[str]) -> dict[str, str]:
+    """The attributes that save_networks wrote to `path` (none for a version 1 file); the
+    errors of load_networks."""
+    return _read(path)[1]
+
+
+def _read(path: str | os.PathLike[str]) -> tuple[dict[str, dict[str, np.ndarray]], dict[str, str]]:
+    """A network file's arrays grouped by network name, and its attributes."""
     label = repr(os.fspath(path))
     if not Path(path).is_file():
         if Path(path).exists():
@@ -64,20 +99,23 @@ def load_networks(path: str | os.PathLike[str]) -> dict[str, Mlp]:
             version = data[FORMAT_KEY] if FORMAT_KEY in data.files else None
             if version is None or version.shape != () or version.dtype.kind not in "iu":
                 raise ValueError(f"it has no integer {FORMAT_KEY!r}")
-            if int(version) != FORMAT_VERSION:
-                raise ValueError(f"its format version is {int(version)}, not {FORMAT_VERSION}")
+            if int(version) not in READABLE_VERSIONS:
+                raise ValueError(
+                    f"its format version is {int(version)}, not one of {READABLE_VERSIONS}"
+                )
             grouped: dict[str, dict[str, np.ndarray]] = {}
+            attributes: dict[str, str] = {}
             for key in data.files:
                 if key == FORMAT_KEY:
                     continue
                 name, _, entry = key.partition("/")
-                grouped.setdefault(name, {})[entry] = data[key]
+                value = data[key]
+                if name != ATTRIBUTES:
+                    grouped.setdefault(name, {})[entry] = value
+                elif value.shape == () and value.dtype.kind == "U":
+                    attributes[entry] = str(value)
+                else:
+                    raise ValueError(f"its attribute {entry!r} is not a str")
     except (ValueError, OSError, zipfile.BadZipFile, EOFError) as error:
         raise ValueError(f"{label} is not a violinhand network file: {error}") from error
-    networks = {}
-    for name, arrays in grouped.items():
-        try:
-            networks[name] = Mlp.from_arrays(arrays)
-        except ValueError as error:
-            raise ValueError(f"network {name!r} in {label}: {error}") from error
-    return networks
+    return grouped, attributes

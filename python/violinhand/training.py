@@ -33,7 +33,8 @@ import numpy as np
 from tqdm import tqdm
 
 from violinhand import _core, files
-from violinhand.mlp_io import load_networks, save_networks
+from violinhand._core import Mlp
+from violinhand.mlp_io import load_attributes, load_networks, save_networks
 
 __all__ = [
     "DEFAULT_KIND",
@@ -54,9 +55,9 @@ NETWORK_KINDS = ("paper_set", "single")
 # degrees), and NN mode with it leaves more of them infeasible (8 against 5) and a sounding
 # pad off its stop on the whole K. 155/i part.
 DEFAULT_KIND = "paper_set"
-# Hidden layers of the single network: two of 64 tanh units (beyond the paper, sections 6.3
-# and 11), some forty times the paper set's weights and still a few microseconds a frame.
-SINGLE_HIDDEN = (64, 64)
+# Hidden layers of the single network: three of 128 tanh units (beyond the paper, sections
+# 6.3 and 11; depth mattered more than width, WristTrainOptions::SingleNetworkTrainOptions).
+SINGLE_HIDDEN = (128, 128, 128)
 SINGLE_ACTIVATION = "tanh"
 # Early stopping: epochs without a better validation cost before training stops (10 % of
 # each network's examples are held out for it).
@@ -66,6 +67,12 @@ SINGLE_PATIENCE_EPOCHS = 30
 # trained on the examples of the round before.
 RELABEL_ROUNDS = 2
 LABELLER_PREFIX = "labeller_"
+# The network file attribute that says how the position outputs are read, and its value for
+# outputs measured from the mean of the pad targets a network reads
+# (WristNetworks::PositionAnchor). Files without it predict the position itself, an older
+# convention this version no longer reads.
+WRIST_POSITION_ATTRIBUTE = "wrist_position"
+WRIST_POSITION_FROM_PADS = "offset_from_pad_mean"
 
 
 def _default_weights() -> Path:
@@ -104,20 +111,34 @@ def load_wrist_networks(
     weights without `path`."""
     if kind not in NETWORK_KINDS:
         raise ValueError(f"kind must be one of {', '.join(NETWORK_KINDS)}, got {kind!r}")
-    source = DEFAULT_WEIGHTS if path is None else Path(path)
-    return _core.WristNetworks.from_networks(load_networks(source), kind)
+    return _core.WristNetworks.from_networks(_load_wrist_file(path), kind)
 
 
 def load_labellers(path: str | os.PathLike[str] | None = None) -> list[_core.WristNetworks]:
     """The relabelling's networks (labeller_1, labeller_2, ...) of a network file written by
     train(), in the order they relabelled; the package's default weights without `path`.
     Empty for a file trained without relabelling."""
-    networks = load_networks(DEFAULT_WEIGHTS if path is None else Path(path))
+    networks = _load_wrist_file(path)
     labellers = []
     while f"{LABELLER_PREFIX}{len(labellers) + 1}" in networks:
         net = networks[f"{LABELLER_PREFIX}{len(labellers) + 1}"]
         labellers.append(_core.WristNetworks.from_networks({"single": net}, "single"))
     return labellers
+
+
+def _load_wrist_file(path: str | os.PathLike[str] | None) -> dict[str, Mlp]:
+    """The networks of a wrist network file (the package's without `path`), refused with the
+    reason when its position outputs are not read as this version reads them."""
+    source = DEFAULT_WEIGHTS if path is None else Path(path)
+    networks = load_networks(source)
+    convention = load_attributes(source).get(WRIST_POSITION_ATTRIBUTE)
+    if convention != WRIST_POSITION_FROM_PADS:
+        raise ValueError(
+            f"{os.fspath(source)!r} holds wrist networks whose position outputs are "
+            f"{convention or 'the wrist position itself (an older version wrote it)'!r}, not "
+            f"{WRIST_POSITION_FROM_PADS!r}: train them again with `violinhand train`"
+        )
+    return networks
 
 
 def save_examples(path: str | os.PathLike[str], examples: _core.WristExampleSet) -> None:
@@ -311,7 +332,7 @@ def train(
             named.update(kind_networks.networks())
         for r, labeller in enumerate(labellers):
             named[f"{LABELLER_PREFIX}{r + 1}"] = labeller.networks()["single"]
-        save_networks(target, named)
+        save_networks(target, named, {WRIST_POSITION_ATTRIBUTE: WRIST_POSITION_FROM_PADS})
     if curve is not None:
         plot_loss_curves(summaries, curve)
     return TrainingResult(

@@ -14,8 +14,8 @@
 // learning rate means the same as in the paper (0.04, section 6.2).
 //
 // Saved format (written and read by python/violinhand/mlp_io.py; an .npz that plain numpy
-// reads, no pickles). Format version 1; for each network called <name>:
-//   "format_version"             int64 scalar, 1
+// reads, no pickles). Format version 2; for each network called <name>:
+//   "format_version"             int64 scalar, 2
 //   "<name>/layer_sizes"         int64 (L+1,): n_0 (inputs) .. n_L (outputs)
 //   "<name>/activations"         str (L,): "binary_sigmoid" | "tanh" | "relu" | "linear"
 //   "<name>/layer<l>/weights"    float64 (n_{l+1}, n_l), l = 0..L-1: W_l above, row j
@@ -25,6 +25,9 @@
 //   "<name>/input_offset"        float64 (n_0,)
 //   "<name>/output_scale"        float64 (n_L,)
 //   "<name>/output_offset"       float64 (n_L,)
+// and, optionally, attributes saying how a user reads the networks' numbers:
+//   "attributes/<key>"           str scalar (the wrist networks': "wrist_position")
+// Version 1, still read, is version 2 without attributes.
 #pragma once
 
 #include <cstdint>

@@ -9,7 +9,12 @@
 // vector (radians) about the wrist module's reference playing orientation R0
 // (ReferenceOrientation(WristOptions); orientation = R0 exp(p[3..5])). A set of networks is
 // therefore read with the reference_tilt_rad of the WristOptions its examples were made with
-// (the default one for the shipped weights).
+// (the default one for the shipped weights). The position networks' outputs are the wrist
+// position less the mean of the pad targets the network reads (WristNetworks::PositionAnchor):
+// the wrist moves with the fingertips up and down the fingerboard, so an output measured from
+// them spans centimetres instead of the 17 cm from first to tenth position, and the same
+// relative error of a network is that much smaller in metres (the single network's error on
+// its own training examples 3.6 -> 2.? mm, README "How good").
 //
 // The paper's network set (section 6.1). The pad-constrained fingers of a frame (push,
 // sound, pull, or kept down: FrameTargets::pad_constrained) pick one member:
@@ -119,6 +124,13 @@ class WristNetworks {
   /// constrained. Does not allocate.
   bool Predict(const FrameTargets& targets, WristNetworkWorkspace& workspace,
                WristParameters* p) const;
+
+  /// The point the position outputs are measured from (violin frame, metres): the mean of
+  /// the pad targets the network(s) for `constrained` read (the paper set's member: its one
+  /// or two fingers; the single network: every constrained finger). `constrained` must hold
+  /// at least one finger.
+  glm::dvec3 PositionAnchor(const FrameTargets& targets,
+                            const std::array<bool, kFingerCount>& constrained) const;
 
   /// The inputs the network(s) for `constrained` read from `targets`, in data units: the
   /// paper set's member inputs (3 or 6 entries), or the single network's 16 (inactive
@@ -302,10 +314,12 @@ struct WristTrainOptions {
 
   void Validate() const;
 
-  /// Adam at 1e-3 on batches of 32, the step decaying by 0.99 an epoch, early stopping after
-  /// 30 epochs without improvement. The decay: on the held-out frames of bench/nn_quality.py
-  /// (every 12th) the network trained on the relabelled examples lay 4.25 mm and 3.0 degrees
-  /// from the training-mode optimiser with it, 4.50 mm and 3.4 degrees at a constant step.
+  /// Adam at 2e-3 on batches of 128, the step decaying by 0.985 an epoch (to a hundredth
+  /// in 300 epochs), early stopping after 30 epochs without improvement. On a tenth of the
+  /// shipped relabelled examples held out, three tanh layers of 128 trained so for 300
+  /// epochs lay 2.7 mm from the labels in position, two of 128 3.5 mm, three of 64 3.3 mm,
+  /// and two of 64 at the recipe before (Adam at 1e-3 on batches of 32, decay 0.99) 3.6 mm;
+  /// a decaying step beats a constant one (4.25 against 4.50 mm on held-out frames).
   static WristTrainOptions SingleNetworkTrainOptions();
 };
 
