@@ -480,18 +480,22 @@ FrameSolution FrameSolver::Complete(const WristState& wrist, const PowellSummary
       out.infeasible_finger = f;
     }
   };
+  const auto collides = [&](int f) {
+    out.collision = true;
+    infeasible(f);
+  };
   for (int f = 0; f < kFingerCount; ++f) {
     if (targets_.pad_constrained[f] && residual_m_[f] > options_.feasible_residual_m) infeasible(f);
   }
   for (int f = 0; f < kFingerCount; ++f) {
     for (int k = 0; k <= 2; ++k) {
       const glm::dvec3& joint = data_.joint_world[JointIndex(f, k)].translation;
-      if (InstrumentClearance(joint, options_.finger_radius_m) < -depth) infeasible(f);
+      if (InstrumentClearance(joint, options_.finger_radius_m) < -depth) collides(f);
     }
     if (!targets_.pad_constrained[f]) {
       const double r = hand_.digits[f].pad_radius_m;
       if (InstrumentClearance(data_.pad_point[f] - r * data_.pad_normal[f], r) < -depth) {
-        infeasible(f);
+        collides(f);
       }
     }
     // Two constrained fingers on neighbouring stops may press their soft tissue together
@@ -503,7 +507,7 @@ FrameSolution FrameSolver::Complete(const WristState& wrist, const PowellSummary
       const double contact = both_constrained ? 2.0 * options_.bone_radius_m
                                               : 2.0 * options_.finger_radius_m - depth;
       if (FingerFingerViolation(f, f + 1, contact) > 0.0) {
-        infeasible(IsActive(targets_.state[f]) ? f + 1 : f);
+        collides(IsActive(targets_.state[f]) ? f + 1 : f);
       }
     }
   }

@@ -434,10 +434,12 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
     // (the networks led the hand to a pose from which the stop lies far, and no approach
     // from the frames before gets there), the hand goes toward it no faster than it can: as
     // far as leaves the frame feasible; where no share does, as far as the sounding fingers
-    // keep their stops, or all the way when none does. (Feasibility first: with networks
-    // retrained by today's recipe, K. 155/i bars 1-16 at 60 fps, the farthest share that kept
-    // the sounding index and middle fingers on their stops pressed their bones 1-4 mm apart,
-    // where a shorter step kept them apart.)
+    // keep their stops without a collision, else as far as they keep their stops, or all the
+    // way when none does. (Feasibility first: with networks retrained by today's recipe, K.
+    // 155/i bars 1-16 at 60 fps, the farthest share that kept the sounding index and middle
+    // fingers on their stops pressed their bones 1-4 mm apart, where a shorter step kept them
+    // apart; collisions next: on the whole part, frame 12473, half a step kept the stops but
+    // pressed bone on bone, no step kept them apart.)
     const double jump = n > 0 ? overspeed(p.poses[n - 1].wrist, solution.pose.wrist) : 0.0;
     if (networks && jump > 1.0) {
       const WristState from = p.poses[n - 1].wrist, to = solution.pose.wrist;
@@ -461,13 +463,16 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
         }
         return true;
       };
+      // The best infeasible share so far: 2 sounding fingers on their stops without a
+      // collision, 1 on their stops, 0 neither.
       double fallback = kTowardShares[0];
-      bool sounding_found = false;
+      int fallback_rank = 0;
       for (const double share : kTowardShares) {
         solution = toward(share);
         if (solution.feasible) break;
-        if (!sounding_found && sounding_on_stops(solution)) {
-          sounding_found = true;
+        const int rank = sounding_on_stops(solution) ? (solution.collision ? 1 : 2) : 0;
+        if (rank > fallback_rank) {
+          fallback_rank = rank;
           fallback = share;
         }
       }

@@ -347,6 +347,64 @@ TEST(FrameSolver, ReportsTheFingerThatCannotReach) {
   EXPECT_GT(glm::distance(data.pad_point[f], t.target[f]), fx.options.feasible_residual_m);
 }
 
+// Whether a pose puts a finger into the instrument or presses neighbours together, worked out
+// from the forward kinematics alone: joints (spheres of finger_radius_m) and passive pads
+// against the instrument's signed distance, neighbouring fingers' bones densely sampled.
+bool CollidesBySampling(const Fixture& fx, const FrameTargets& t, const HandPose& pose) {
+  HandData data;
+  ForwardKinematics(fx.hand, pose, data);
+  const double depth = fx.options.feasible_penetration_m;
+  std::array<std::vector<glm::dvec3>, kFingerCount> bones;
+  for (int f = 0; f < kFingerCount; ++f) {
+    for (int k = 0; k <= 2; ++k) {
+      const glm::dvec3 joint = data.joint_world[JointIndex(f, k)].translation;
+      if (SignedDistanceToInstrument(fx.violin, joint) - fx.options.finger_radius_m < -depth) {
+        return true;
+      }
+    }
+    const double r = fx.hand.digits[f].pad_radius_m;
+    const glm::dvec3 centre = data.pad_point[f] - r * data.pad_normal[f];
+    if (!t.pad_constrained[f] && SignedDistanceToInstrument(fx.violin, centre) - r < -depth) {
+      return true;
+    }
+    const glm::dvec3 ends[4] = {data.joint_world[JointIndex(f, 0)].translation,
+                                data.joint_world[JointIndex(f, 1)].translation,
+                                data.joint_world[JointIndex(f, 2)].translation, centre};
+    for (int b = 0; b < 3; ++b) {
+      for (int i = 0; i <= 100; ++i) bones[f].push_back(glm::mix(ends[b], ends[b + 1], i / 100.0));
+    }
+  }
+  for (int f = 0; f + 1 < kFingerCount; ++f) {
+    const bool both = t.pad_constrained[f] && t.pad_constrained[f + 1];
+    const double contact = both ? 2.0 * fx.options.bone_radius_m
+                                : 2.0 * fx.options.finger_radius_m - depth;
+    for (const glm::dvec3& a : bones[f]) {
+      for (const glm::dvec3& b : bones[f + 1]) {
+        if (glm::distance(a, b) < contact - 1e-4) return true;
+      }
+    }
+  }
+  return false;
+}
+
+TEST(FrameSolver, TheCollisionFlagAgreesWithTheGeometry) {
+  Fixture fx;
+  FrameSolver solver(fx.hand, fx.violin, fx.options);
+  const FrameTargets held = Stopped(fx.violin, StopDistance(fx.violin, 2), {{1, 2, 4}});
+  const FrameSolution fine = Hold(solver, held, 2);
+  ASSERT_TRUE(fine.feasible);
+  EXPECT_FALSE(fine.collision);
+  EXPECT_FALSE(CollidesBySampling(fx, held, fine.pose));
+  // Index in first position and little finger at the fingerboard's end: stretched so far
+  // that fingers end in the instrument or on each other.
+  solver.Reset();
+  const FrameTargets far = Stopped(fx.violin, StopDistance(fx.violin, 2),
+                                   {{0, 1, 2}, {3, 1, HighestSemitone(fx.violin)}});
+  const FrameSolution stretched = Hold(solver, far, 2);
+  ASSERT_FALSE(stretched.feasible);
+  EXPECT_EQ(stretched.collision, CollidesBySampling(fx, far, stretched.pose));
+}
+
 TEST(FrameSolver, RescuesAFrameOnceWhileItsTargetsStayTheSame) {
   Fixture fx;
   FrameSolver solver(fx.hand, fx.violin, fx.options);

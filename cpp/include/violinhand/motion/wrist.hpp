@@ -245,6 +245,8 @@ struct FrameSolution {
   int evaluations = 0;         ///< evaluations of G and of the passive objectives
   bool feasible = true;
   int infeasible_finger = -1;  ///< 0..3 when infeasible: the finger that could not be placed
+  /// Infeasible (also) because a finger lies in the instrument or presses a neighbour.
+  bool collision = false;
   double g = 0.0;              ///< sum of g_terms
 };
 

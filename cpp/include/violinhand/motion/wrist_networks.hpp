@@ -13,8 +13,9 @@
 // position less the mean of the pad targets the network reads (WristNetworks::PositionAnchor):
 // the wrist moves with the fingertips up and down the fingerboard, so an output measured from
 // them spans centimetres instead of the 17 cm from first to tenth position, and the same
-// relative error of a network is that much smaller in metres (the single network's error on
-// its own training examples 3.6 -> 2.? mm, README "How good").
+// relative error of a network is that much smaller in metres (the paper set's networks on
+// their own training examples: 5.1 mm from the labels instead of 6.2 when they predicted the
+// position itself, 1.6 mm instead of 3.3 with one finger down).
 //
 // The paper's network set (section 6.1). The pad-constrained fingers of a frame (push,
 // sound, pull, or kept down: FrameTargets::pad_constrained) pick one member:
