@@ -317,10 +317,13 @@ struct WristTrainOptions {
 
   /// Adam at 2e-3 on batches of 128, the step decaying by 0.985 an epoch (to a hundredth
   /// in 300 epochs), early stopping after 30 epochs without improvement. On a tenth of the
-  /// shipped relabelled examples held out, three tanh layers of 128 trained so for 300
-  /// epochs lay 2.7 mm from the labels in position, two of 128 3.5 mm, three of 64 3.3 mm,
-  /// and two of 64 at the recipe before (Adam at 1e-3 on batches of 32, decay 0.99) 3.6 mm;
-  /// a decaying step beats a constant one (4.25 against 4.50 mm on held-out frames).
+  /// relabelled examples held out, tanh layers trained so for 300 epochs lay, in position,
+  /// 2.7 mm from the labels with three layers of 128 (2.3 mm with four, which came no nearer
+  /// on bench/nn_quality.py's held-out frames: 3.4 against 3.3 mm at 10 fps); on the
+  /// examples as relabelled by the recipe before, three of 128 2.7 mm, three of 64 3.3 mm,
+  /// two of 128 3.5 mm, and two of 64 at the recipe before (Adam at 1e-3 on batches of 32,
+  /// decay 0.99) 3.6 mm. A decaying step beats a constant one (4.25 against 4.50 mm on
+  /// held-out frames).
   static WristTrainOptions SingleNetworkTrainOptions();
 };
 
