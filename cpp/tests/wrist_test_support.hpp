@@ -32,17 +32,33 @@ inline FrameTargets Stopped(const ViolinModel& violin, double hand_x,
   return t;
 }
 
-/// Networks with a known answer: the paper's set with zero weights and biases, so that every
-/// binary-sigmoid unit outputs 1/2, and an output map y = (h - offset) / 1 that sends that 1/2 to
-/// p: position networks to p[0..2], orientation networks to p[3..5].
+/// Networks with a known answer, the wrist p whatever the pads: the paper's set whose
+/// orientation networks have zero weights and biases, so that every binary-sigmoid unit outputs
+/// 1/2, and an output map y = (h - offset) / 1 that sends that 1/2 to p[3..5]; and whose
+/// position networks, linear in place of the paper's sigmoid, give p[0..2] less the mean of the
+/// pad targets they read (WristNetworks::PositionAnchor), which Predict adds back.
 inline WristNetworks ConstantSet(const WristParameters& p) {
   WristNetworks networks = WristNetworks::PaperSet(3);
   for (int k = 0; k < networks.network_count(); ++k) {
     Mlp& net = networks.network(k);
+    if (k % 2 == 0) {
+      const int inputs = net.input_size();
+      const int pads = inputs / 3;
+      Mlp linear({inputs, 3}, {Activation::kLinear}, 0);
+      std::vector<double> parameters(linear.parameter_count(), 0.0);
+      for (int j = 0; j < 3; ++j) {
+        for (int pad = 0; pad < pads; ++pad) {
+          parameters[linear.weights_offset(0) + j * inputs + 3 * pad + j] = -1.0 / pads;
+        }
+        parameters[linear.biases_offset(0) + j] = p[j];
+      }
+      linear.set_parameters(parameters);
+      net = linear;
+      continue;
+    }
     net.set_parameters(std::vector<double>(net.parameter_count(), 0.0));
-    const int first = k % 2 == 0 ? 0 : 3;
     AffineMap map{std::vector<double>(3, 1.0), std::vector<double>(3)};
-    for (int i = 0; i < 3; ++i) map.offset[i] = 0.5 - p[first + i];
+    for (int i = 0; i < 3; ++i) map.offset[i] = 0.5 - p[3 + i];
     net.set_output_map(map);
   }
   return networks;
