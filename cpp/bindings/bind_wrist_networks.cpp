@@ -495,7 +495,6 @@ void BindWristNetworks(py::module_& m) {
       [](WristNetworks& networks, const WristExampleSet& examples, int epochs,
          double validation_share, int validation_patience, int threads, std::uint64_t seed,
          const std::string& recipe, const std::optional<double>& learning_rate_decay,
-         const std::optional<double>& learning_rate, const std::optional<int>& batch_size,
          const std::function<void(int, int)>& progress) {
         WristTrainOptions options =
             recipe == "adam" ? WristTrainOptions::SingleNetworkTrainOptions() : WristTrainOptions();
@@ -504,8 +503,6 @@ void BindWristNetworks(py::module_& m) {
         }
         options.train.max_epochs = epochs;
         if (learning_rate_decay) options.train.learning_rate_decay = *learning_rate_decay;
-        if (learning_rate) options.train.learning_rate = *learning_rate;
-        if (batch_size) options.train.batch_size = *batch_size;
         options.train.seed = seed;
         options.train.validation_patience = validation_patience;
         options.validation_share = validation_share;
@@ -522,12 +519,11 @@ void BindWristNetworks(py::module_& m) {
       py::arg("validation_share") = WristTrainOptions().validation_share,
       py::arg("validation_patience") = 0, py::arg("threads") = 1, py::arg("seed") = 0,
       py::arg("recipe") = "paper", py::arg("learning_rate_decay") = py::none(),
-      py::arg("learning_rate") = py::none(), py::arg("batch_size") = py::none(),
       py::arg("progress") = nullptr,
       "Train each network on its share of the examples: recipe 'paper' (online SGD, "
       "learning rate 0.04) or 'adam' (Adam, WristTrainOptions::SingleNetworkTrainOptions), "
-      "the recipe's step-size decay per epoch, step size and batch size unless given. Returns "
-      "a dict per network (names, examples, cost curves, status).");
+      "the recipe's step-size decay per epoch unless learning_rate_decay is given. Returns a "
+      "dict per network (names, examples, cost curves, status).");
 
   m.def(
       "constrained_frame_targets",

@@ -229,10 +229,16 @@ void WristNetworks::Inputs(const FrameTargets& targets,
 
 glm::dvec3 WristNetworks::PositionAnchor(const FrameTargets& targets,
                                          const std::array<bool, kFingerCount>& constrained) const {
+  const int member = WristNetworkMember(constrained);
+  if (member < 0) throw std::invalid_argument("no constrained finger: no anchor");
+  return Anchor(targets, constrained, member);
+}
+
+glm::dvec3 WristNetworks::Anchor(const FrameTargets& targets,
+                                 const std::array<bool, kFingerCount>& constrained,
+                                 int member) const {
   std::array<bool, kFingerCount> read = constrained;
   if (kind_ == WristNetworkKind::kPaperSet) {
-    const int member = WristNetworkMember(constrained);
-    if (member < 0) throw std::invalid_argument("no constrained finger: no member applies");
     read = {};
     for (const int f : kMemberFingers[member]) read[f] = true;
   }
@@ -243,7 +249,6 @@ glm::dvec3 WristNetworks::PositionAnchor(const FrameTargets& targets,
     sum += targets.target[f];
     ++count;
   }
-  if (count == 0) throw std::invalid_argument("no constrained finger: no anchor");
   return sum / static_cast<double>(count);
 }
 
@@ -260,7 +265,7 @@ bool WristNetworks::Predict(const FrameTargets& targets, WristNetworkWorkspace& 
     Forward(networks_[2 * member + 1], workspace.networks[2 * member + 1], workspace.input.data(),
             p->data() + kPositionOutputs);
   }
-  const glm::dvec3 anchor = PositionAnchor(targets, targets.pad_constrained);
+  const glm::dvec3 anchor = Anchor(targets, targets.pad_constrained, member);
   for (int c = 0; c < kCoordinates; ++c) (*p)[c] += anchor[c];
   return true;
 }

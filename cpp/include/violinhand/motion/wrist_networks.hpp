@@ -142,6 +142,10 @@ class WristNetworks {
  private:
   WristNetworks(WristNetworkKind kind, std::vector<Mlp> networks);
 
+  // PositionAnchor for the member that `constrained` picks (>= 0).
+  glm::dvec3 Anchor(const FrameTargets& targets, const std::array<bool, kFingerCount>& constrained,
+                    int member) const;
+
   WristNetworkKind kind_;
   // The set: position network of member m at 2m, orientation network at 2m + 1. Single: one.
   std::vector<Mlp> networks_;
