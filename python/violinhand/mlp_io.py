@@ -69,7 +69,20 @@ def load_networks(path: str | os.PathLike[str]) -> dict[str, Mlp]:
         ValueError: the file is not a violinhand network file (numpy's reason is given), or
             a network in it is malformed.
     """
-    grouped, _ = _read(path)
+    return load_networks_and_attributes(path)[0]
+
+
+def load_attributes(path: str | os.PathLike[str]) -> dict[str, str]:
+    """The attributes that save_networks wrote to `path` (none for a version 1 file); the
+    errors of load_networks."""
+    return _read(path)[1]
+
+
+def load_networks_and_attributes(
+    path: str | os.PathLike[str],
+) -> tuple[dict[str, Mlp], dict[str, str]]:
+    """load_networks and load_attributes from one reading of the file."""
+    grouped, attributes = _read(path)
     label = repr(os.fspath(path))
     networks = {}
     for name, arrays in grouped.items():
@@ -77,13 +90,7 @@ def load_networks(path: str | os.PathLike[str]) -> dict[str, Mlp]:
             networks[name] = Mlp.from_arrays(arrays)
         except ValueError as error:
             raise ValueError(f"network {name!r} in {label}: {error}") from error
-    return networks
-
-
-def load_attributes(path: str | os.PathLike[str]) -> dict[str, str]:
-    """The attributes that save_networks wrote to `path` (none for a version 1 file); the
-    errors of load_networks."""
-    return _read(path)[1]
+    return networks, attributes
 
 
 def _read(path: str | os.PathLike[str]) -> tuple[dict[str, dict[str, np.ndarray]], dict[str, str]]:

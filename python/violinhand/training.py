@@ -34,7 +34,7 @@ from tqdm import tqdm
 
 from violinhand import _core, files
 from violinhand._core import Mlp
-from violinhand.mlp_io import load_attributes, load_networks, save_networks
+from violinhand.mlp_io import load_networks_and_attributes, save_networks
 
 __all__ = [
     "DEFAULT_KIND",
@@ -51,9 +51,9 @@ __all__ = [
 NETWORK_KINDS = ("paper_set", "single")
 # The kind animate() uses by default: the paper's set. The single network lies nearer the
 # training-mode optimiser in position on bench/nn_quality.py's held-out frames (README, "How
-# good": 4.1 against 5.7 mm for the shipped weights), but not in orientation (2.7 against 2.5
-# degrees), and NN mode with it leaves more of them infeasible (8 against 5) and a sounding
-# pad off its stop on the whole K. 155/i part.
+# good": 3.5 against 4.6 mm for the shipped weights), but not in orientation (2.6 against 2.5
+# degrees), NN mode with it leaves more of them infeasible (10 against 6), and its inference
+# takes 14 us a frame, over the goal of 1 us.
 DEFAULT_KIND = "paper_set"
 # Hidden layers of the single network: three of 128 tanh units (beyond the paper, sections
 # 6.3 and 11; depth mattered more than width, WristTrainOptions::SingleNetworkTrainOptions).
@@ -130,8 +130,8 @@ def _load_wrist_file(path: str | os.PathLike[str] | None) -> dict[str, Mlp]:
     """The networks of a wrist network file (the package's without `path`), refused with the
     reason when its position outputs are not read as this version reads them."""
     source = DEFAULT_WEIGHTS if path is None else Path(path)
-    networks = load_networks(source)
-    convention = load_attributes(source).get(WRIST_POSITION_ATTRIBUTE)
+    networks, attributes = load_networks_and_attributes(source)
+    convention = attributes.get(WRIST_POSITION_ATTRIBUTE)
     if convention != WRIST_POSITION_FROM_PADS:
         raise ValueError(
             f"{os.fspath(source)!r} holds wrist networks whose position outputs are "
