@@ -501,6 +501,11 @@ def test_bad_tempo_in_the_call_or_the_file() -> None:
     with pytest.raises(ValueError, match="the tempo mark in measure 2 of part 'Violin I'"):
         load_score(absurd)
     assert len(load_score(absurd, tempo=80)) == 2  # the override replaces the marks
+    zero = part_of(
+        measure(1, n("A4"), signature="4/4"), measure(2, tempo.MetronomeMark(number=0), n("B4"))
+    )
+    with pytest.raises(ValueError, match="measure 2 of part 'Violin I'.* must be between .* got 0"):
+        load_score(zero)
     with pytest.raises(ValueError, match="grace_beats must be finite and > 0"):
         load_score(plain, grace_beats=0)
 

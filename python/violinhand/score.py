@@ -855,7 +855,10 @@ def _tempo_map(
     marks: dict[float, float] = {}
     for p in [chosen] + [p for p in parts if p is not chosen]:
         for mark, offset in _with_offsets(p, m21tempo.MetronomeMark):
-            qpm = mark.getQuarterBPM()
+            try:
+                qpm = mark.getQuarterBPM()
+            except ZeroDivisionError:  # music21 divides by a mark's number of 0 per minute
+                qpm = 0.0
             if qpm is None:  # a tempo word music21 gives no number
                 continue
             _check_tempo(qpm, f"the tempo mark in measure {mark.measureNumber} of {where}")
