@@ -4,6 +4,7 @@ the paper's Table 1."""
 import json
 import os
 import xml.etree.ElementTree as ET
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -276,6 +277,46 @@ def test_abc_file(tmp_path: Path) -> None:
     np.testing.assert_allclose(s.duration, [1, 0.5, 0.5, 1, 2, 2, 4])  # d2- tied into d6
     np.testing.assert_allclose(s.onset_s, s.onset * 60 / 90)
     np.testing.assert_array_equal(s.slur, [-1, 0, 0, -1, -1, -1, -1])
+
+
+def test_time_signatures_of_too_many_beats_are_refused_before_parsing(
+    rich_score: Path, tmp_path: Path
+) -> None:
+    """music21 would take seconds at a thousand beats and all the memory at 1e5."""
+    text = rich_score.read_text()
+    assert text.count("<beats>3</beats>") == 1
+    for beats, message in (
+        ("1000", "1000 beats"),
+        ("64+65", r"64\+65 beats"),
+        ("1099511627776", "1099511627776 beats"),
+    ):
+        path = tmp_path / "long_bars.musicxml"
+        path.write_text(text.replace("<beats>3</beats>", f"<beats>{beats}</beats>"))
+        with pytest.raises(
+            ValueError,
+            match=rf"long_bars.musicxml: the time signature in measure 1 has {message}; at"
+            rf" most {score_module.MAX_TIME_SIGNATURE_BEATS} are read",
+        ):
+            load_score(path)
+        compressed = tmp_path / "long_bars.mxl"
+        with zipfile.ZipFile(compressed, "w") as archive:
+            archive.writestr("score.musicxml", path.read_text())
+        with pytest.raises(ValueError, match=r"long_bars.mxl: the time signature in measure 1"):
+            load_score(compressed)
+    widest = tmp_path / "widest.musicxml"
+    widest.write_text(text.replace("<beats>3</beats>", "<beats>128</beats>"))
+    assert len(load_score(widest)) == len(load_score(rich_score))
+    abc = tmp_path / "long_bars.abc"
+    abc.write_text("X:1\nT:Test\nM:1000/4\nL:1/4\nK:G\nG A B c |]\n")
+    with pytest.raises(ValueError, match="the time signature on line 3 has 1000 beats"):
+        load_score(abc)
+
+
+def test_additive_meters_name_beats_in_their_beat_type() -> None:
+    """3+2/8: a beat is an eighth, though the meter's two beats are 3 and 2 eighths long."""
+    low = part_of(measure(1, n("A4", 0.5), n("B4", 0.5), n("F3", 0.5), signature="3+2/8"))
+    with pytest.raises(ValueError, match=r"measure 1, beat 3: F3 \(MIDI 53\) is below G3"):
+        load_score(low)
 
 
 def test_mxl_and_corpus_and_stream_sources(rich_score: Path, tmp_path: Path) -> None:

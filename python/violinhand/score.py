@@ -40,6 +40,7 @@ from music21 import (
     stream,
 )
 from music21 import tempo as m21tempo
+from music21.exceptions21 import TimeSignatureException
 from music21.musicxml import m21ToXml
 
 from violinhand import files
@@ -51,6 +52,7 @@ __all__ = [
     "GRACE_NOTE_BEATS",
     "MAX_TEMPO_QPM",
     "MAX_SCORE_S",
+    "MAX_TIME_SIGNATURE_BEATS",
     "MIN_TEMPO_QPM",
     "STRING_NAMES",
     "SVG_PAGE_HEIGHT",
@@ -75,6 +77,12 @@ DEFAULT_TOP_PITCH = 100
 GRACE_NOTE_BEATS = 0.125
 # Loudness of notes before the first dynamic mark.
 DEFAULT_DYNAMIC = "mf"
+# Most beats a time signature may have. music21 builds a meter's beat hierarchy in time and
+# memory growing faster than the square of its numerator (0.2 s at 128 beats, 17 s at 1,000,
+# all of 24 GB at 100,000), so a file's larger numerators are refused before parsing; the
+# longest bars of the repertoire (Bartok's additive meters, 25/16 and the like) stay far
+# below it.
+MAX_TIME_SIGNATURE_BEATS = 128
 # String names, index = string number of the Score and Fingering arrays (0 G .. 3 E).
 STRING_NAMES = ("G", "D", "A", "E")
 # Page height for verovio (its units, tenths of a millimetre at scale 100): its largest
@@ -468,15 +476,58 @@ def _parse_file(path: Path) -> stream.Stream:
         )
     try:
         if fmt == "musicxml":
+            _check_musicxml_meters(path)
             # music21 unpacks .mxl itself and closes the file whatever happens.
             return converter.parse(path, format=fmt, forceSource=True, storePickle=False)
         # music21 leaves MIDI and ABC files open when they fail to parse, so it gets the bytes.
         data = path.read_bytes()
         if fmt == "abc":
-            return converter.parseData(data.decode("utf-8"), format=fmt)
+            text = data.decode("utf-8")
+            _check_abc_meters(text)
+            return converter.parseData(text, format=fmt)
         return converter.parseData(data, format=fmt)
     except Exception as error:  # music21 raises many kinds; its message is the reason
         raise ValueError(f"could not read {path}: {_reason(error)}") from error
+
+
+_MUSICXML_BEATS = re.compile(rb"<beats>([^<]*)</beats>")
+_MUSICXML_MEASURE = re.compile(rb"<measure\b[^>]*?\bnumber=\"([^\"]*)\"")
+_ABC_METER = re.compile(r"^[ \t]*M:[ \t]*\(?([^/\n]*)/", re.MULTILINE)
+
+
+def _check_beats(numerator: str, where: str) -> None:
+    """Refuses a time signature whose numerator ("3", or additive "3+2+3") counts more than
+    MAX_TIME_SIGNATURE_BEATS beats; anything else is left to music21."""
+    beats = sum(int(term) for term in re.findall(r"\d+", numerator))
+    if beats > MAX_TIME_SIGNATURE_BEATS:
+        raise ValueError(
+            f"the time signature {where} has {numerator.strip()} beats; at most"
+            f" {MAX_TIME_SIGNATURE_BEATS} are read"
+        )
+
+
+def _check_musicxml_meters(path: Path) -> None:
+    if path.suffix.lower() == ".mxl":
+        with zipfile.ZipFile(path) as archive:
+            documents = [
+                archive.read(name)
+                for name in archive.namelist()
+                if name.lower().endswith((".xml", ".musicxml")) and not name.startswith("META-INF")
+            ]
+    else:
+        documents = [path.read_bytes()]
+    for data in documents:
+        for match in _MUSICXML_BEATS.finditer(data):
+            measures = _MUSICXML_MEASURE.findall(data, 0, match.start())
+            where = "before the first measure"
+            if measures:
+                where = f"in measure {measures[-1].decode(errors='replace')}"
+            _check_beats(match.group(1).decode(errors="replace"), where)
+
+
+def _check_abc_meters(text: str) -> None:
+    for match in _ABC_METER.finditer(text):
+        _check_beats(match.group(1), f"on line {text.count(chr(10), 0, match.start()) + 1}")
 
 
 def _reason(error: BaseException) -> str:
@@ -577,7 +628,7 @@ def _soundings_of(part: stream.Stream, where: str) -> list[_Sounding]:
         signature = meter.TimeSignature("4/4")  # music21's assumption when none is printed
         for m, measure_onset in measures:
             signature = m.timeSignature or signature
-            beat_beats = float(signature.beatDuration.quarterLength)
+            beat_beats = _beat_length(signature)
             for element, offset in _printed(_with_offsets(m, sounding)):
                 beat = 1 + float(offset + m.paddingLeft) / beat_beats
                 onset = float(measure_onset + offset)
@@ -590,11 +641,20 @@ def _soundings_of(part: stream.Stream, where: str) -> list[_Sounding]:
     numbers, beats = _measure_and_beat(
         onsets,
         float(signature.barDuration.quarterLength),
-        float(signature.beatDuration.quarterLength),
+        _beat_length(signature),
     )
     for (element, _), onset, number, beat in zip(found, onsets, numbers, beats, strict=True):
         _add_soundings(out, element, float(onset), int(number), float(beat), where)
     return out
+
+
+def _beat_length(signature: meter.TimeSignature) -> float:
+    """Quarter notes per beat of a meter, for naming a note's beat; an additive meter's beats
+    (3+2/8) differ in length, so it counts in notes of its beat type."""
+    try:
+        return float(signature.beatDuration.quarterLength)
+    except TimeSignatureException:
+        return 4.0 / signature.denominator
 
 
 def _with_offsets(
