@@ -6,8 +6,9 @@ Powell on G from the reference wrist and starts-1 random starts around it, the f
 of lowest G). Where G has several minima of nearly the same value, which one a solve ends in
 depends on its starts, not on the targets alone, and no learner of the targets can follow that
 choice. On every `--stride`-th frame with a finger on the string of bench/nn_quality.py's
-held-out pieces (optimisation mode, `--fps`), this solves each frame as the labels are made (4
-starts, the draw nn_quality.py's reference uses) and again from 4 other starts, from the
+held-out pieces (optimisation mode, `--fps`), this solves each frame's example (its
+constrained fingers alone) as the labels are made (4 starts, the draw nn_quality.py's
+reference uses) and again from 4 other starts, from the
 reference wrist alone and from 16 starts; with `--weights` whose file holds labellers
 (training.load_labellers), also both sets of 4 starts relabelled by them, as train() makes its
 labels. It reports
@@ -101,17 +102,19 @@ def solve(
 
 def g_along(frames: dict[str, np.ndarray], rows: np.ndarray, a: dict, b: dict) -> np.ndarray:
     """Training-mode G at a's answer, at the midpoint of a's and b's parameters and at b's,
-    (len(rows), 3), all three evaluated alike (no open string sounding)."""
+    (len(rows), 3), of the frame's example as solve_training_frames solved it (the
+    constrained fingers alone, no open string sounding)."""
     options = violinhand.WristExampleOptions()
     solver = violinhand.FrameSolver(options=options.wrist)
     out = []
     for k in rows:
         hand_x = float(a["hand_position_x_m"][k])
+        constrained = frames["constrained"][k]
         targets = {
-            "state": frames["state"][k],
-            "pad_constrained": frames["constrained"][k],
-            "target": frames["targets"][k],
-            "string": frames["string"][k],
+            "state": np.where(constrained, frames["state"][k], 0).astype(np.int32),
+            "pad_constrained": constrained,
+            "target": np.where(constrained[:, None], frames["targets"][k], 0.0),
+            "string": np.where(constrained, frames["string"][k], -1).astype(np.int32),
             "hand_position_x_m": hand_x,
         }
         g = solver.objective(targets, solver.rest_pose(hand_x), TRAINING_DT_S)

@@ -7,10 +7,13 @@ each kind of network in the weights (the paper's set and the single network):
 
 - wrist position error (mm) and orientation error (degrees, the angle between the two
   orientations) of the networks' wrist against the optimisation mode's wrist in that frame,
-  and against the training-mode optimiser on that frame's targets alone (what the networks
-  learn: the optimisation mode's wrist also depends on where the frames before left it),
-  made as the labels were: from four starts, then relabelled by the weights' labellers
-  (training.load_labellers), and also from the four starts alone;
+  and against the training-mode optimiser on that frame's example, what the networks see
+  and learn: its constrained fingers alone, without the frames before (on which the
+  optimisation mode's wrist also depends) and without the fingers flying to or from their
+  stops and the open strings sounding (which G follows and no example has). That reference
+  is made as the labels were: from four starts, then relabelled by the weights' labellers
+  (training.load_labellers); also from the four starts alone, and, relabelled, on the
+  frame's whole targets (flights and open strings included);
 - the share of frames in which IK from the frame before reaches every stop (within 0.5 mm)
   at the networks' wrist, before any repair, and after NN mode's reach steps (no polish);
 - G of the optimisation mode at the networks' wrist and at the optimised one;
@@ -116,30 +119,27 @@ def compare(
     )
 
 
+def mean_and_p95(values: np.ndarray) -> list[float]:
+    return [float(values.mean()), float(np.percentile(values, 95))]
+
+
 def summarise(rows: list[dict[str, np.ndarray]], runs: list[dict[str, float]]) -> dict[str, Any]:
     c = {key: np.concatenate([r[key] for r in rows]) for key in rows[0]}
-    position, orientation = errors(c["predicted"], c["optimised"])
-    feasible = c["training_feasible"]
-    position_t, orientation_t = errors(c["predicted"][feasible], c["relabelled"][feasible])
-    position_4, orientation_4 = errors(c["predicted"][feasible], c["training"][feasible])
+    # Each reference with the frames where it is feasible: (wrists, frames) by name.
+    references = {
+        "": (c["optimised"], np.ones(len(c["frame"]), dtype=bool)),
+        "_vs_training": (c["relabelled"], c["training_feasible"]),
+        "_vs_four_starts": (c["training"], c["training_feasible"]),
+        "_vs_whole_frame": (c["relabelled_whole_frame"], c["whole_frame_feasible"]),
+    }
+    report: dict[str, Any] = {"frames": len(c["frame"])}
+    for name, (reference, frames) in references.items():
+        position, orientation = errors(c["predicted"][frames], reference[frames])
+        report[f"position{name}_mm"] = mean_and_p95(position)
+        report[f"orientation{name}_deg"] = mean_and_p95(orientation)
     music = sum(r["music_s"] for r in runs)
     return {
-        "frames": int(len(position)),
-        "position_mm": [float(position.mean()), float(np.percentile(position, 95))],
-        "orientation_deg": [float(orientation.mean()), float(np.percentile(orientation, 95))],
-        "position_vs_training_mm": [float(position_t.mean()), float(np.percentile(position_t, 95))],
-        "orientation_vs_training_deg": [
-            float(orientation_t.mean()),
-            float(np.percentile(orientation_t, 95)),
-        ],
-        "position_vs_four_starts_mm": [
-            float(position_4.mean()),
-            float(np.percentile(position_4, 95)),
-        ],
-        "orientation_vs_four_starts_deg": [
-            float(orientation_4.mean()),
-            float(np.percentile(orientation_4, 95)),
-        ],
+        **report,
         "reaches_share": float(c["reaches"].mean()),
         "reaches_after_steps_share": float(c["reaches_after_steps"].mean()),
         "feasible_share": float(c["feasible"].mean()),
@@ -230,20 +230,28 @@ def main() -> None:
             lambda k: "{:.1f} / {:.1f} deg".format(*k["orientation_deg"]),
         ),
         (
-            "position error vs training-mode optimiser, mean / p95",
+            "position error vs training-mode optimiser (example, as the labels), mean / p95",
             lambda k: "{:.1f} / {:.1f} mm".format(*k["position_vs_training_mm"]),
         ),
         (
-            "orientation error vs training-mode optimiser, mean / p95",
+            "orientation error vs training-mode optimiser (example, as the labels), mean / p95",
             lambda k: "{:.1f} / {:.1f} deg".format(*k["orientation_vs_training_deg"]),
         ),
         (
-            "position error vs training-mode optimiser, 4 starts alone, mean / p95",
+            "position error vs training-mode optimiser (example, 4 starts alone), mean / p95",
             lambda k: "{:.1f} / {:.1f} mm".format(*k["position_vs_four_starts_mm"]),
         ),
         (
-            "orientation error vs training-mode optimiser, 4 starts alone, mean / p95",
+            "orientation error vs training-mode optimiser (example, 4 starts alone), mean / p95",
             lambda k: "{:.1f} / {:.1f} deg".format(*k["orientation_vs_four_starts_deg"]),
+        ),
+        (
+            "position error vs training-mode optimiser (whole frame), mean / p95",
+            lambda k: "{:.1f} / {:.1f} mm".format(*k["position_vs_whole_frame_mm"]),
+        ),
+        (
+            "orientation error vs training-mode optimiser (whole frame), mean / p95",
+            lambda k: "{:.1f} / {:.1f} deg".format(*k["orientation_vs_whole_frame_deg"]),
         ),
         (
             "IK reaches every stop at the networks' wrist",

@@ -221,3 +221,53 @@ def test_the_shipped_weights_load_and_match_a_numpy_forward_pass() -> None:
     # No constrained finger, no prediction.
     none = networks.predict(targets[:2], np.zeros((2, 4), dtype=bool))
     assert np.all(np.isnan(none))
+
+
+def test_the_held_out_reference_is_each_frames_example_as_the_labels_were_made() -> None:
+    """compare_network_wrists' training-mode answer is solve_training_frames' on the frame's
+    example (its constrained fingers alone); on the whole frame, where a finger flies or an
+    open string sounds, it may differ, and where neither does it is the same."""
+    hand, violin = violinhand.Hand.adult(), violinhand.Violin()
+    score = violinhand.Score.from_notes(
+        [67, 69, 71, 72, 74, 76], [0, 1, 2, 3, 4, 5], [1] * 6, tempo=120
+    )
+    fps = 20.0
+    performance = violinhand.animate(score, fps=fps, mode="optimize", progress=False)
+    notes = {
+        name: getattr(performance.notes, name)
+        for name in ("onset_s", "duration_s", "pitch", "string", "finger", "position")
+    }
+    notes["hand_frame"] = performance.notes.hand_frame
+    training_options = violinhand.WristExampleOptions()
+    compared = _core.compare_network_wrists(
+        violinhand.load_wrist_networks(),
+        notes,
+        performance.wrist_position,
+        performance.wrist_orientation,
+        performance.finger_angles,
+        performance.thumb_angles,
+        fps,
+        hand,
+        violin,
+        training_options,
+    )
+    frames = _core.constrained_frame_targets(notes, len(performance), fps, hand, violin)
+    np.testing.assert_array_equal(compared["frame"], frames["frame"])
+    solved = _core.solve_training_frames(frames, frames["frame"], hand, violin, training_options)
+    np.testing.assert_array_equal(compared["training_feasible"], solved["feasible"])
+    # The same parameters, once through the orientation and back (rounding only).
+    np.testing.assert_allclose(compared["training"], solved["wrist"], rtol=0, atol=1e-12)
+    # Without labellers the relabelled answer is the four-start one.
+    np.testing.assert_array_equal(compared["relabelled"], compared["training"])
+    free = ~frames["constrained"]
+    flying = (free & (frames["state"] != 0)).any(axis=1)
+    sounding = frames["open_string_sounding"].any(axis=1)
+    plain = ~flying & ~sounding
+    assert plain.any() and flying.any()
+    np.testing.assert_array_equal(
+        compared["relabelled_whole_frame"][plain], compared["relabelled"][plain]
+    )
+    moved = np.linalg.norm(
+        compared["relabelled_whole_frame"][flying, :3] - compared["relabelled"][flying, :3], axis=1
+    )
+    assert moved.max() > 1e-4  # a flight's soft target moves the wrist

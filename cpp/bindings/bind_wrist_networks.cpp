@@ -281,8 +281,10 @@ py::dict ComparisonArrays(const std::vector<NetworkWristComparison>& rows) {
   const py::ssize_t n = static_cast<py::ssize_t>(rows.size());
   const py::ssize_t six = kWristParameterCount, terms = kGTermCount;
   IntArray frame({n}), member({n});
-  DoubleArray optimised({n, six}), training({n, six}), relabelled({n, six}), predicted({n, six});
-  BoolArray training_feasible({n}), reaches({n}), feasible({n}), reaches_after_steps({n});
+  DoubleArray optimised({n, six}), training({n, six}), relabelled({n, six}), predicted({n, six}),
+      relabelled_whole_frame({n, six});
+  BoolArray training_feasible({n}), whole_frame_feasible({n}), reaches({n}), feasible({n}),
+      reaches_after_steps({n});
   DoubleArray g_optimised({n}), g_predicted({n}), terms_optimised({n, terms}),
       terms_predicted({n, terms});
   for (py::ssize_t k = 0; k < n; ++k) {
@@ -293,9 +295,11 @@ py::dict ComparisonArrays(const std::vector<NetworkWristComparison>& rows) {
       optimised.mutable_at(k, i) = c.optimised[i];
       training.mutable_at(k, i) = c.training[i];
       relabelled.mutable_at(k, i) = c.relabelled[i];
+      relabelled_whole_frame.mutable_at(k, i) = c.relabelled_whole_frame[i];
       predicted.mutable_at(k, i) = c.predicted[i];
     }
     training_feasible.mutable_at(k) = c.training_feasible;
+    whole_frame_feasible.mutable_at(k) = c.whole_frame_feasible;
     reaches.mutable_at(k) = c.reaches;
     reaches_after_steps.mutable_at(k) = c.reaches_after_steps;
     feasible.mutable_at(k) = c.feasible;
@@ -314,6 +318,8 @@ py::dict ComparisonArrays(const std::vector<NetworkWristComparison>& rows) {
   d["relabelled"] = relabelled;
   d["predicted"] = predicted;
   d["training_feasible"] = training_feasible;
+  d["relabelled_whole_frame"] = relabelled_whole_frame;
+  d["whole_frame_feasible"] = whole_frame_feasible;
   d["reaches"] = reaches;
   d["reaches_after_steps"] = reaches_after_steps;
   d["feasible"] = feasible;
@@ -596,7 +602,8 @@ void BindWristNetworks(py::module_& m) {
       py::arg("options"), py::arg("labellers") = std::vector<WristNetworks>(),
       py::arg("progress") = nullptr,
       "The training-mode solve of M frames (a dict as constrained_frame_targets gives; each "
-      "frame's hand position taken as the one its fingers imply), frame k's starts drawn "
+      "frame taken as its example: its constrained fingers alone and the hand position they "
+      "imply), frame k's starts drawn "
       "from (options.seed, seed_indices[k]), each feasible one then relabelled from the "
       "prediction of each of `labellers` in turn: dict of wrist (M, 6) parameters, g (M,), "
       "feasible (M,) bool, evaluations (M,), hand_position_x_m (M,) the implied one. On "
@@ -632,8 +639,11 @@ void BindWristNetworks(py::module_& m) {
       "The networks against the optimiser on every frame with a constrained finger of an "
       "optimisation-mode performance (its notes dict and per-frame poses at fps): per frame "
       "(M rows) frame, member, the wrist parameters (M, 6) optimised, training (the "
-      "training-mode optimiser on the frame's targets), relabelled (that relabelled from "
-      "each of `labellers` in turn; training without them) and predicted, training_feasible, "
+      "training-mode optimiser on the frame's example: its constrained fingers alone, as "
+      "the examples are made), relabelled (that relabelled from each of `labellers` in turn; "
+      "training without them) and predicted, training_feasible, relabelled_whole_frame and "
+      "whole_frame_feasible (the same on the frame's whole targets, fingers in flight and "
+      "open strings included), "
       "reaches (IK puts every stop within 0.5 mm at the networks' wrist), feasible, "
       "reaches_after_steps (the same after NN mode's reach steps), and "
       "the optimisation mode's G (and its terms) at the optimised and the predicted wrist.");

@@ -380,6 +380,19 @@ FrameTargets SampleWristConfiguration(const ViolinModel& violin, const WristExam
   }
 }
 
+FrameTargets ExampleTargets(const ViolinModel& violin, const FrameTargets& frame) {
+  FrameTargets example;
+  for (int f = 0; f < kFingerCount; ++f) {
+    if (!frame.pad_constrained[f]) continue;
+    example.state[f] = frame.state[f];
+    example.pad_constrained[f] = true;
+    example.target[f] = frame.target[f];
+    example.string[f] = frame.string[f];
+  }
+  example.hand_position_x_m = ImpliedHandPosition(violin, example);
+  return example;
+}
+
 double ImpliedHandPosition(const ViolinModel& violin, const FrameTargets& targets) {
   double frame = 0.0;
   int count = 0;
@@ -536,8 +549,7 @@ std::vector<TrainingFrameSolve> SolveTrainingFrames(
       count, threads,
       [&](int k, int worker) {
         WristExample example;
-        example.targets = targets[k];
-        example.targets.hand_position_x_m = ImpliedHandPosition(violin, targets[k]);
+        example.targets = ExampleTargets(violin, targets[k]);
         int evaluations = 0;
         out[k].feasible = SolveTrainingFrame(solvers[worker], options,
                                              StreamSeed(options.seed, seed_indices[k]), example,
@@ -808,16 +820,25 @@ std::vector<NetworkWristComparison> CompareNetworkWrists(
     c.member = WristNetworkMember(t.pad_constrained);
     c.optimised = ToWristParameters(wrist, poses[n].wrist);
     networks.Predict(t, workspace, &c.predicted);
-    WristExample example;
-    example.targets = t;
-    example.targets.hand_position_x_m = ImpliedHandPosition(violin, t);
-    c.training_feasible =
-        SolveTrainingFrame(trainer, training, StreamSeed(training.seed, n), example);
-    c.training = ToWristParameters(wrist, FromWristParameters(training.wrist, example.wrist));
-    for (size_t l = 0; l < labellers.size() && c.training_feasible; ++l) {
-      RelabelTrainingFrame(trainer, labellers[l], labeller_workspaces[l], example);
-    }
-    c.relabelled = ToWristParameters(wrist, FromWristParameters(training.wrist, example.wrist));
+    // The training-mode wrist of `targets` from four starts (into `four_starts` if given),
+    // then relabelled, in the optimisation mode's parameters.
+    const auto label = [&](const FrameTargets& targets, bool* feasible,
+                           WristParameters* four_starts) {
+      WristExample example;
+      example.targets = targets;
+      *feasible = SolveTrainingFrame(trainer, training, StreamSeed(training.seed, n), example);
+      if (four_starts) {
+        *four_starts = ToWristParameters(wrist, FromWristParameters(training.wrist, example.wrist));
+      }
+      for (size_t l = 0; l < labellers.size() && *feasible; ++l) {
+        RelabelTrainingFrame(trainer, labellers[l], labeller_workspaces[l], example);
+      }
+      return ToWristParameters(wrist, FromWristParameters(training.wrist, example.wrist));
+    };
+    c.relabelled = label(ExampleTargets(violin, t), &c.training_feasible, &c.training);
+    FrameTargets whole_frame = t;
+    whole_frame.hand_position_x_m = ImpliedHandPosition(violin, t);
+    c.relabelled_whole_frame = label(whole_frame, &c.whole_frame_feasible, nullptr);
     const HandPose& previous = poses[n > 0 ? n - 1 : 0];
     optimisation.BeginFrame(t, previous, dt);
     c.g_optimised = optimisation.EvaluateG(c.optimised, &c.terms_optimised);

@@ -375,12 +375,30 @@ TEST(WristExamples, SolvingSampledFramesGivesTheGeneratedExamples) {
   options.seed = 3;
   const WristExampleSet set = GenerateWristExamples(fx.hand, fx.violin, options);
   // The same draws: the sampled configurations, seeded as GenerateWristExamples seeds them
-  // (the stream of ~seed), their hand positions thrown away.
+  // (the stream of ~seed), as a piece's frames might hold them: the hand position
+  // elsewhere, a free finger flying to a stop and an open string sounding, none of which an
+  // example has.
   std::vector<FrameTargets> frames;
   std::vector<std::uint64_t> indices;
   for (int i = 0; i < options.samples; ++i) {
-    frames.push_back(SampleWristConfiguration(fx.violin, options, i));
-    frames.back().hand_position_x_m = 0.0;
+    FrameTargets frame = SampleWristConfiguration(fx.violin, options, i);
+    frame.hand_position_x_m = 0.0;
+    for (int f = 0; f < kFingerCount; ++f) {
+      if (frame.pad_constrained[f]) continue;
+      frame.state[f] = FingerState::kPreFly;
+      frame.string[f] = kStringE;
+      frame.target[f] = StopPointOf(fx.violin, kStringE, 3).pad_target + glm::dvec3(0, 0, 0.01);
+      break;
+    }
+    frame.open_string_sounding[kStringG] = true;
+    const FrameTargets example = ExampleTargets(fx.violin, frame);
+    const FrameTargets sampled = SampleWristConfiguration(fx.violin, options, i);
+    EXPECT_EQ(example.state, sampled.state);
+    EXPECT_EQ(example.string, sampled.string);
+    EXPECT_EQ(example.target, sampled.target);
+    EXPECT_EQ(example.open_string_sounding, sampled.open_string_sounding);
+    EXPECT_EQ(example.hand_position_x_m, sampled.hand_position_x_m);
+    frames.push_back(frame);
     indices.push_back(static_cast<std::uint64_t>(i));
   }
   WristExampleOptions solving = options;

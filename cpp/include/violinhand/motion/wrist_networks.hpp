@@ -254,6 +254,12 @@ FrameTargets SampleWristConfiguration(const ViolinModel& violin, const WristExam
 /// finger.
 double ImpliedHandPosition(const ViolinModel& violin, const FrameTargets& targets);
 
+/// What a training example of a frame's configuration holds: the pad-constrained fingers'
+/// states, strings and targets, and the hand position they imply (ImpliedHandPosition); no
+/// finger in flight and no open string sounding, which the sampled examples never have and
+/// the networks never see. std::invalid_argument without a constrained finger.
+FrameTargets ExampleTargets(const ViolinModel& violin, const FrameTargets& frame);
+
 /// The training-mode solve of one frame: the lowest-G feasible wrist over options.starts
 /// starts (see WristExampleOptions) for example.targets into example.wrist and example.g,
 /// with `solver` built with options.wrist. `random_seed` draws the starts; the evaluations
@@ -271,8 +277,8 @@ struct TrainingFrameSolve {
   int evaluations = 0;  ///< evaluations of G it took
 };
 
-/// SolveTrainingFrame for each of `targets`, with each frame's hand position taken as
-/// ImpliedHandPosition (as an example's) and its starts drawn from the seed of
+/// SolveTrainingFrame for each of `targets`, each frame taken as its example
+/// (ExampleTargets) and its starts drawn from the seed of
 /// (options.seed, seed_indices[k]), the draw CompareNetworkWrists makes for frame n with
 /// seed index n; each feasible answer then relabelled (RelabelTrainingFrame) from the
 /// prediction of each of `labellers` in turn, as train() relabels its examples. On
@@ -323,11 +329,11 @@ struct WristTrainOptions {
   /// in 300 epochs), early stopping after 30 epochs without improvement. On a tenth of the
   /// relabelled examples held out, tanh layers trained so for 300 epochs lay, in position,
   /// 2.7 mm from the labels with three layers of 128 (2.3 mm with four, which came no nearer
-  /// on bench/nn_quality.py's held-out frames: 3.4 against 3.3 mm at 10 fps); on the
-  /// examples as relabelled by the recipe before, three of 128 2.7 mm, three of 64 3.3 mm,
-  /// two of 128 3.5 mm, and two of 64 at the recipe before (Adam at 1e-3 on batches of 32,
-  /// decay 0.99) 3.6 mm. A decaying step beats a constant one (4.25 against 4.50 mm on
-  /// held-out frames).
+  /// on bench/nn_quality.py's held-out frames: 3.4 against 3.3 mm at 10 fps, whole-frame
+  /// reference); on the examples as relabelled by the recipe before, three of 128 2.7 mm,
+  /// three of 64 3.3 mm, two of 128 3.5 mm, and two of 64 at the recipe before (Adam at 1e-3
+  /// on batches of 32, decay 0.99) 3.6 mm. A decaying step beats a constant one (4.25
+  /// against 4.50 mm on held-out frames, whole-frame reference).
   static WristTrainOptions SingleNetworkTrainOptions();
 };
 
@@ -426,7 +432,8 @@ struct NetworkWristComparison {
   int frame = 0;    ///< index into the performance's frames
   int member = -1;  ///< the set's member the constrained fingers pick
   /// The wrist of the optimisation mode's performance, of the training-mode optimiser on
-  /// this frame's targets (what the networks learn), and of the networks (no rate limit).
+  /// this frame's example (ExampleTargets: what the networks see and learn), and of the
+  /// networks (no rate limit).
   WristParameters optimised = WristParameters::Zero();
   WristParameters training = WristParameters::Zero();
   WristParameters predicted = WristParameters::Zero();
@@ -435,6 +442,11 @@ struct NetworkWristComparison {
   /// trained on relabelled examples were made.
   WristParameters relabelled = WristParameters::Zero();
   bool training_feasible = false;
+  /// The same relabelled training-mode wrist on the frame's whole targets (its own implied
+  /// hand position): the fingers flying to or from their stops, whose soft targets G
+  /// follows, and the open strings sounding included, which no example has.
+  WristParameters relabelled_whole_frame = WristParameters::Zero();
+  bool whole_frame_feasible = false;
   /// At the networks' wrist: IK puts every constrained pad within feasible_residual_m of its
   /// target; and the whole frame is feasible (FrameSolver's check, collisions included).
   bool reaches = false;
@@ -453,8 +465,9 @@ struct NetworkWristComparison {
 /// that has a constrained finger: `notes` as played (the performance's final fingering) and
 /// `poses` its per-frame poses at `fps`; the targets are the timeline's (BuildTimeline with
 /// `timeline`), the optimisation mode's G is that of `wrist`, the training mode's that of
-/// `training.wrist` (SolveTrainingFrame, seeded by the frame index), then relabelled from
-/// each of `labellers` in turn. `progress` as for GenerateWristExamples.
+/// `training.wrist` (SolveTrainingFrame, seeded by the frame index, on the frame's example
+/// and on its whole targets), then relabelled from each of `labellers` in turn. `progress`
+/// as for GenerateWristExamples.
 std::vector<NetworkWristComparison> CompareNetworkWrists(
     const HandModel& hand, const ViolinModel& violin, const std::vector<FingeredNote>& notes,
     const std::vector<HandPose>& poses, double fps, const TimelineOptions& timeline,
