@@ -106,15 +106,15 @@ def g_along(frames: dict[str, np.ndarray], rows: np.ndarray, a: dict, b: dict) -
     constrained fingers alone, no open string sounding)."""
     options = violinhand.WristExampleOptions()
     solver = violinhand.FrameSolver(options=options.wrist)
+    examples = _core.example_frames(frames, violinhand.Violin())
     out = []
     for k in rows:
-        hand_x = float(a["hand_position_x_m"][k])
-        constrained = frames["constrained"][k]
+        hand_x = float(examples["hand_position_x_m"][k])
         targets = {
-            "state": np.where(constrained, frames["state"][k], 0).astype(np.int32),
-            "pad_constrained": constrained,
-            "target": np.where(constrained[:, None], frames["targets"][k], 0.0),
-            "string": np.where(constrained, frames["string"][k], -1).astype(np.int32),
+            "state": examples["state"][k],
+            "pad_constrained": examples["constrained"][k],
+            "target": examples["targets"][k],
+            "string": examples["string"][k],
             "hand_position_x_m": hand_x,
         }
         g = solver.objective(targets, solver.rest_pose(hand_x), TRAINING_DT_S)

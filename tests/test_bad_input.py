@@ -1204,6 +1204,9 @@ NETWORK_CALLS: dict[str, Callable[..., Any]] = {
     "solve_training_frames": lambda **changes: _core.solve_training_frames(
         {**EXAMPLE_ARRAYS, **changes}, [0], HAND, violinhand.Violin(), _core.WristExampleOptions()
     ),
+    "example_frames": lambda **changes: _core.example_frames(
+        {**EXAMPLE_ARRAYS, **changes}, violinhand.Violin()
+    ),
 }
 BAD_FLAGS = {
     "text": "down",

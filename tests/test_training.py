@@ -259,6 +259,11 @@ def test_the_held_out_reference_is_each_frames_example_as_the_labels_were_made()
     np.testing.assert_allclose(compared["training"], solved["wrist"], rtol=0, atol=1e-12)
     # Without labellers the relabelled answer is the four-start one.
     np.testing.assert_array_equal(compared["relabelled"], compared["training"])
+    examples = _core.example_frames(frames, violin)
+    np.testing.assert_array_equal(examples["constrained"], frames["constrained"])
+    np.testing.assert_array_equal(examples["state"][~frames["constrained"]], 0)
+    assert not examples["open_string_sounding"].any()
+    np.testing.assert_array_equal(examples["hand_position_x_m"], solved["hand_position_x_m"])
     free = ~frames["constrained"]
     flying = (free & (frames["state"] != 0)).any(axis=1)
     sounding = frames["open_string_sounding"].any(axis=1)

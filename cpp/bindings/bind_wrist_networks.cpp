@@ -556,6 +556,19 @@ void BindWristNetworks(py::module_& m) {
       "(M,), their indices.");
 
   m.def(
+      "example_frames",
+      [](const py::dict& frames, const ViolinModel& violin) {
+        std::vector<FrameTargets> examples = FramesFromArrays(frames, "frames");
+        for (FrameTargets& t : examples) t = ExampleTargets(violin, t);
+        return FrameArrays(examples);
+      },
+      py::arg("frames"), py::arg("violin"),
+      "Each of M frames (a dict as constrained_frame_targets gives) as a training example "
+      "holds it, the dict solve_training_frames solves: the constrained fingers alone (no "
+      "finger in flight, no open string sounding) and the hand position they imply. "
+      "ValueError for a frame without a constrained finger.");
+
+  m.def(
       "solve_training_frames",
       [](const py::dict& frames, const IntArg& seed_indices, const HandModel& hand,
          const ViolinModel& violin, const WristExampleOptions& options,

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BowOptions', 'Digit', 'FingeringGraph', 'FingeringOptions', 'FingeringSolution', 'FrameSolution', 'FrameSolver', 'G_TERM_NAMES', 'Hand', 'HandKinematics', 'HandSpan', 'HandSpanOptions', 'IkBatchResult', 'IkOptions', 'IkResult', 'IkStatus', 'IkSummary', 'Mlp', 'MlpTrainSummary', 'NetworkWristOptions', 'PlayingPose', 'PowellResult', 'PowellStatus', 'StopPoint', 'SynthesisOptions', 'TimelineOptions', 'Violin', 'WristExampleOptions', 'WristExampleSet', 'WristLikeProblem', 'WristNetworks', 'WristObjective', 'WristOptions', 'bone_segments', 'compare_network_wrists', 'constrained_frame_targets', 'fingering_hand_span', 'generate_wrist_examples', 'minimize_powell', 'position_number', 'relabel_wrist_examples', 'skeleton_joint_parents', 'skeleton_joint_paths', 'skeleton_transforms', 'solve_training_frames', 'synthesize', 'train_wrist_networks', 'wrist_network_member', 'wrist_network_member_name']
+__all__: list[str] = ['BowOptions', 'Digit', 'FingeringGraph', 'FingeringOptions', 'FingeringSolution', 'FrameSolution', 'FrameSolver', 'G_TERM_NAMES', 'Hand', 'HandKinematics', 'HandSpan', 'HandSpanOptions', 'IkBatchResult', 'IkOptions', 'IkResult', 'IkStatus', 'IkSummary', 'Mlp', 'MlpTrainSummary', 'NetworkWristOptions', 'PlayingPose', 'PowellResult', 'PowellStatus', 'StopPoint', 'SynthesisOptions', 'TimelineOptions', 'Violin', 'WristExampleOptions', 'WristExampleSet', 'WristLikeProblem', 'WristNetworks', 'WristObjective', 'WristOptions', 'bone_segments', 'compare_network_wrists', 'constrained_frame_targets', 'example_frames', 'fingering_hand_span', 'generate_wrist_examples', 'minimize_powell', 'position_number', 'relabel_wrist_examples', 'skeleton_joint_parents', 'skeleton_joint_paths', 'skeleton_transforms', 'solve_training_frames', 'synthesize', 'train_wrist_networks', 'wrist_network_member', 'wrist_network_member_name']
 class PlayingPose:
     """
     Where the violin sits in the world (Y up, player facing +Z).
@@ -1756,6 +1756,10 @@ def compare_network_wrists(networks: WristNetworks, notes: dict, wrist_position:
 def constrained_frame_targets(notes: dict, frame_count: typing.SupportsInt | typing.SupportsIndex, fps: typing.SupportsFloat | typing.SupportsIndex, hand: Hand, violin: Violin) -> dict:
     """
     The frames with a constrained finger of a performance (its notes dict, frame_count frames at fps), the frames compare_network_wrists compares: a dict of M frames' targets as WristExampleSet.arrays has them (targets (M, 4, 3) m, constrained, string, state, hand_position_x_m (M,) the timeline's, open_string_sounding (M, 4)) and frame (M,), their indices.
+    """
+def example_frames(frames: dict, violin: Violin) -> dict:
+    """
+    Each of M frames (a dict as constrained_frame_targets gives) as a training example holds it, the dict solve_training_frames solves: the constrained fingers alone (no finger in flight, no open string sounding) and the hand position they imply. ValueError for a frame without a constrained finger.
     """
 def fingering_hand_span(hand: Hand, options: HandSpanOptions | None = None) -> HandSpan:
     """
