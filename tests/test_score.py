@@ -3,6 +3,7 @@ the paper's Table 1."""
 
 import json
 import os
+import re
 import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
@@ -303,6 +304,14 @@ def test_time_signatures_of_too_many_beats_are_refused_before_parsing(
             archive.writestr("score.musicxml", path.read_text())
         with pytest.raises(ValueError, match=r"long_bars.mxl: the time signature in measure 1"):
             load_score(compressed)
+    renumbered = tmp_path / "renumbered.musicxml"
+    renumbered.write_text(
+        re.sub(r'(<measure\b[^>]*number=")1"', r'\g<1>7"', text, count=1).replace(
+            "<beats>3</beats>", "<beats>200</beats>"
+        )
+    )
+    with pytest.raises(ValueError, match="the time signature in measure 7 has 200 beats"):
+        load_score(renumbered)
     widest = tmp_path / "widest.musicxml"
     widest.write_text(text.replace("<beats>3</beats>", "<beats>128</beats>"))
     assert len(load_score(widest)) == len(load_score(rich_score))

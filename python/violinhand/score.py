@@ -490,8 +490,10 @@ def _parse_file(path: Path) -> stream.Stream:
         raise ValueError(f"could not read {path}: {_reason(error)}") from error
 
 
-_MUSICXML_BEATS = re.compile(rb"<beats>([^<]*)</beats>")
-_MUSICXML_MEASURE = re.compile(rb"<measure\b[^>]*?\bnumber=\"([^\"]*)\"")
+# A measure's start (its number) or a time signature's beats, in the order of the file.
+_MUSICXML_MEASURE_OR_BEATS = re.compile(
+    rb"<measure\b[^>]*?\bnumber=\"(?P<measure>[^\"]*)\"|<beats>(?P<beats>[^<]*)</beats>"
+)
 _ABC_METER = re.compile(r"^[ \t]*M:[ \t]*\(?([^/\n]*)/", re.MULTILINE)
 
 
@@ -517,12 +519,12 @@ def _check_musicxml_meters(path: Path) -> None:
     else:
         documents = [path.read_bytes()]
     for data in documents:
-        for match in _MUSICXML_BEATS.finditer(data):
-            measures = _MUSICXML_MEASURE.findall(data, 0, match.start())
-            where = "before the first measure"
-            if measures:
-                where = f"in measure {measures[-1].decode(errors='replace')}"
-            _check_beats(match.group(1).decode(errors="replace"), where)
+        where = "before the first measure"
+        for match in _MUSICXML_MEASURE_OR_BEATS.finditer(data):
+            if match["measure"] is not None:
+                where = f"in measure {match['measure'].decode(errors='replace')}"
+            else:
+                _check_beats(match["beats"].decode(errors="replace"), where)
 
 
 def _check_abc_meters(text: str) -> None:
