@@ -283,7 +283,7 @@ def test_abc_file(tmp_path: Path) -> None:
 def test_time_signatures_of_too_many_beats_are_refused_before_parsing(
     rich_score: Path, tmp_path: Path
 ) -> None:
-    """music21 would take seconds at a thousand beats and all the memory at 1e5."""
+    """music21 would take 17 s at a thousand beats and all the memory at 1e12."""
     text = rich_score.read_text()
     assert text.count("<beats>3</beats>") == 1
     for beats, message in (

@@ -77,11 +77,11 @@ DEFAULT_TOP_PITCH = 100
 GRACE_NOTE_BEATS = 0.125
 # Loudness of notes before the first dynamic mark.
 DEFAULT_DYNAMIC = "mf"
-# Most beats a time signature may have. music21 builds a meter's beat hierarchy in time and
-# memory growing faster than the square of its numerator (0.2 s at 128 beats, 17 s at 1,000,
-# all of 24 GB at 100,000), so a file's larger numerators are refused before parsing; the
-# longest bars of the repertoire (Bartok's additive meters, 25/16 and the like) stay far
-# below it.
+# Most beats a time signature may have. music21 builds a meter's beat hierarchy in time
+# growing about as the square of its numerator (0.2 s at 128 beats, 0.9 s at 256, 17 s at
+# 1,000, more than ten minutes at 100,000; at 1e12 it took all of 24 GB), so a file's larger
+# numerators are refused before parsing; the longest bars of the repertoire (Bartok's
+# additive meters, 25/16 and the like) stay far below it.
 MAX_TIME_SIGNATURE_BEATS = 128
 # String names, index = string number of the Score and Fingering arrays (0 G .. 3 E).
 STRING_NAMES = ("G", "D", "A", "E")
