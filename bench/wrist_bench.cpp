@@ -32,24 +32,29 @@ class WristFixture : public benchmark::Fixture {
   HandPose previous_;
 };
 
-BENCHMARK_F(WristFixture, WristObjectiveG)(benchmark::State& state) {
-  solver_->BeginFrame(targets_, previous_, kDt);
-  WristParameters p = ToWristParameters(solver_->options(), previous_.wrist);
+// G at trial points of a line search: 0.5 mm either side of the previous frame's wrist, IK
+// from the previous angles.
+void MeasureG(benchmark::State& state, FrameSolver& solver, const FrameTargets& targets,
+              const HandPose& previous, double dt) {
+  solver.BeginFrame(targets, previous, dt);
+  WristParameters p = ToWristParameters(solver.options(), previous.wrist);
   double sign = 1.0;
   for (auto _ : state) {
-    // A trial point of a line search: 0.5 mm off the held wrist, IK from the previous angles.
     p[0] += sign * 5e-4;
     sign = -sign;
-    benchmark::DoNotOptimize(solver_->EvaluateG(p));
+    benchmark::DoNotOptimize(solver.EvaluateG(p));
   }
 }
 
-BENCHMARK_F(WristFixture, PowellWristSolveWarm)(benchmark::State& state) {
+// One Powell wrist solve warm-started from the previous frame's wrist, with its evaluations
+// and iterations as counters.
+void MeasurePowellSolve(benchmark::State& state, FrameSolver& solver, const FrameTargets& targets,
+                        const HandPose& previous, double dt) {
   double evaluations = 0.0, iterations = 0.0;
   for (auto _ : state) {
-    solver_->BeginFrame(targets_, previous_, kDt);
-    WristParameters p = ToWristParameters(solver_->options(), previous_.wrist);
-    const PowellSummary summary = solver_->MinimizeWrist(p);
+    solver.BeginFrame(targets, previous, dt);
+    WristParameters p = ToWristParameters(solver.options(), previous.wrist);
+    const PowellSummary summary = solver.MinimizeWrist(p);
     evaluations += summary.evaluations;
     iterations += summary.iterations;
     benchmark::DoNotOptimize(p);
@@ -58,6 +63,14 @@ BENCHMARK_F(WristFixture, PowellWristSolveWarm)(benchmark::State& state) {
       benchmark::Counter(evaluations, benchmark::Counter::kAvgIterations);
   state.counters["iterations"] =
       benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+}
+
+BENCHMARK_F(WristFixture, WristObjectiveG)(benchmark::State& state) {
+  MeasureG(state, *solver_, targets_, previous_, kDt);
+}
+
+BENCHMARK_F(WristFixture, PowellWristSolveWarm)(benchmark::State& state) {
+  MeasurePowellSolve(state, *solver_, targets_, previous_, kDt);
 }
 
 BENCHMARK_F(WristFixture, FrameSolveWarm)(benchmark::State& state) {
@@ -108,26 +121,11 @@ class LandingFixture : public WristFixture {
 };
 
 BENCHMARK_F(LandingFixture, WristObjectiveG)(benchmark::State& state) {
-  solver_->BeginFrame(landing_, previous_, kDt);
-  WristParameters p = ToWristParameters(solver_->options(), previous_.wrist);
-  double sign = 1.0;
-  for (auto _ : state) {
-    p[0] += sign * 5e-4;
-    sign = -sign;
-    benchmark::DoNotOptimize(solver_->EvaluateG(p));
-  }
+  MeasureG(state, *solver_, landing_, previous_, kDt);
 }
 
 BENCHMARK_F(LandingFixture, PowellWristSolve)(benchmark::State& state) {
-  solver_->BeginFrame(landing_, previous_, kDt);
-  double evaluations = 0.0;
-  for (auto _ : state) {
-    WristParameters p = ToWristParameters(solver_->options(), previous_.wrist);
-    evaluations += solver_->MinimizeWrist(p).evaluations;
-    benchmark::DoNotOptimize(p);
-  }
-  state.counters["evaluations"] =
-      benchmark::Counter(evaluations, benchmark::Counter::kAvgIterations);
+  MeasurePowellSolve(state, *solver_, landing_, previous_, kDt);
 }
 
 }  // namespace
