@@ -56,7 +56,9 @@ def test_quiet_prints_nothing_and_writes_binary_usd(tmp_path, capsys) -> None:
 def test_a_smaller_hand_is_the_one_written(tmp_path, capsys) -> None:
     small, adult = tmp_path / "small.usda", tmp_path / "adult.usda"
     argv = ["animate", str(OCTAVES), "--fps", "10", "--quiet"]
-    assert cli.main([*argv, "-o", str(small), "--hand-size", "0.8"]) == cli.EXIT_OK
+    # NN mode's shipped networks learned the adult hand: it says so, and plays.
+    with pytest.warns(UserWarning, match="learned a hand"):
+        assert cli.main([*argv, "-o", str(small), "--hand-size", "0.8"]) == cli.EXIT_OK
     assert cli.main([*argv, "-o", str(adult)]) == cli.EXIT_OK
 
     def rest_lengths(path: Path) -> np.ndarray:
@@ -65,6 +67,19 @@ def test_a_smaller_hand_is_the_one_written(tmp_path, capsys) -> None:
         return np.linalg.norm(rest[1:, 3, :3], axis=1)  # every joint below the wrist
 
     np.testing.assert_allclose(rest_lengths(small), 0.8 * rest_lengths(adult), rtol=1e-6)
+
+
+def test_networks_trained_for_the_hand_play_it_without_a_warning(tmp_path) -> None:
+    weights = tmp_path / "small.npz"
+    train = ["train", "--samples", "6", "--epochs", "5", "--hand-size", "0.8", "--quiet"]
+    assert cli.main([*train, "-o", str(weights)]) == cli.EXIT_OK
+    argv = ["animate", str(OCTAVES), "--fps", "10", "--quiet", "--weights", str(weights)]
+    # Any warning fails the test (pyproject: filterwarnings = error).
+    assert (
+        cli.main([*argv, "-o", str(tmp_path / "small.usda"), "--hand-size", "0.8"]) == cli.EXIT_OK
+    )
+    with pytest.warns(UserWarning, match="learned a hand 128.0 mm long"):
+        assert cli.main([*argv, "-o", str(tmp_path / "adult.usda")]) == cli.EXIT_OK
 
 
 @pytest.mark.parametrize(
@@ -87,7 +102,14 @@ def test_bad_outputs_fail_before_any_work(tmp_path, capsys, output, preview, mes
 
 
 @pytest.mark.parametrize(
-    "extra", [["--mode", "guess"], ["--fps", "0"], ["--hand-size", "-1"], ["--fps", "fast"]]
+    "extra",
+    [
+        ["--mode", "guess"],
+        ["--fps", "0"],
+        ["--hand-size", "-1"],
+        ["--fps", "fast"],
+        ["--weights", "missing.npz"],
+    ],
 )
 def test_bad_options_are_one_line_errors(tmp_path, capsys, extra) -> None:
     argv = ["animate", str(OCTAVES), "-o", str(tmp_path / "out.usda"), *extra]

@@ -8,6 +8,7 @@ import pytest
 
 import violinhand
 from violinhand import _core, cli, training
+from violinhand.mlp_io import load_networks_and_attributes, save_networks
 
 SMALL = dict(samples=10, epochs=15, starts=1, progress=False)
 
@@ -163,6 +164,49 @@ def test_relabelling_lowers_no_label_and_the_labellers_ship_in_the_file(
         training.train(examples=examples, relabel_rounds=-1, **SMALL)
 
 
+def test_the_networks_learn_the_hand_they_are_given_and_nn_mode_warns_for_another(
+    tmp_path,
+) -> None:
+    small, adult = violinhand.Hand.adult(0.8), violinhand.Hand.adult()
+    # Hand.length_m from the digits' own geometry: MCP head's distance plus the phalanges.
+    lengths = [np.linalg.norm(d.base_position) + d.segment_length_m.sum() for d in adult.digits[:4]]
+    assert adult.length_m == pytest.approx(np.mean(lengths), rel=1e-12)
+    assert small.length_m == pytest.approx(0.8 * adult.length_m, rel=1e-12)
+    output = tmp_path / "small.npz"
+    result = training.train(
+        seed=1, hand=small, output=output, kinds=("paper_set",), relabel_rounds=1, **SMALL
+    )
+    same = training.train(seed=1, kinds=("paper_set",), relabel_rounds=0, **SMALL)
+    # The examples are the small hand's: from the same seed's stops (less those either hand
+    # finds infeasible), its wrist nearer the pads by about its size.
+
+    def wrist_to_pads(examples: _core.WristExampleSet) -> float:
+        a = examples.arrays
+        flags = a["constrained"][:, :, None]
+        pads = (a["targets"] * flags).sum(axis=1) / flags.sum(axis=1)
+        return float(np.linalg.norm(a["wrist"][:, :3] - pads, axis=1).mean())
+
+    ratio = wrist_to_pads(result.sampled_examples) / wrist_to_pads(same.sampled_examples)
+    assert 0.7 < ratio < 0.9
+    with np.load(output) as file:
+        assert float(file["attributes/trained_hand_length_m"]) == small.length_m
+    loaded = training.load_wrist_networks(output, "paper_set")
+    assert loaded.trained_hand_length_m == small.length_m
+    assert [n.trained_hand_length_m for n in training.load_labellers(output)] == [small.length_m]
+    assert violinhand.load_wrist_networks().trained_hand_length_m == adult.length_m
+    piece = violinhand.Score.from_notes([67, 71, 74], [0.0, 1.0, 2.0], [1.0, 1.0, 1.0])
+    violinhand.animate(piece, hand=small, networks=output, fps=10, progress=False)
+    with pytest.warns(UserWarning, match="learned a hand 128.0 mm long and this one is 160.0 mm"):
+        violinhand.animate(piece, networks=output, fps=10, progress=False)
+    violinhand.animate(piece, mode="optimize", networks=output, fps=10, progress=False)
+    # A file whose recorded length is no length is refused, naming the attribute.
+    networks, attributes = load_networks_and_attributes(output)
+    bad = tmp_path / "bad.npz"
+    save_networks(bad, networks, {**attributes, "trained_hand_length_m": "-1"})
+    with pytest.raises(ValueError, match="trained_hand_length_m.*positive length"):
+        training.load_wrist_networks(bad)
+
+
 def test_the_cli_trains_and_reports(tmp_path, capsys) -> None:
     output = tmp_path / "weights.npz"
     status = cli.main(
@@ -173,6 +217,11 @@ def test_the_cli_trains_and_reports(tmp_path, capsys) -> None:
     assert "examples" in printed and str(output) in printed
     assert (tmp_path / "weights-loss.png").exists()
     assert training.load_wrist_networks(output, "paper_set").parameter_count == 732
+    smaller = tmp_path / "smaller.npz"
+    argv = ["train", "--samples", "6", "--epochs", "5", "--hand-size", "0.9", "--quiet"]
+    assert cli.main([*argv, "-o", str(smaller)]) == cli.EXIT_OK
+    trained = training.load_wrist_networks(smaller).trained_hand_length_m
+    assert trained == violinhand.Hand.adult(0.9).length_m
     assert cli.main(["train", "--samples", "0", "-o", str(output), "--quiet"]) == cli.EXIT_BAD_INPUT
 
 

@@ -106,7 +106,11 @@ def test_every_stopped_note_is_under_its_fingertip(stage, performance) -> None:
 @pytest.mark.parametrize("make", [animated, fk_performance], ids=["animate", "fk"])
 def test_a_smaller_hand_plays_the_same_notes(make, tmp_path) -> None:
     hand = violinhand.Hand.adult(0.8)
-    performance = make(hand=hand)
+    if make is animated:  # NN mode with the adult hand's networks says so, and plays
+        with pytest.warns(UserWarning, match="learned a hand"):
+            performance = make(hand=hand)
+    else:
+        performance = make(hand=hand)
     stage = Usd.Stage.Open(str(usd.write_usd(performance, tmp_path / "small.usda", hand=hand)))
     _check_fingertips_on_contacts(stage, performance)
     _, query = _skeleton_query(stage)

@@ -232,6 +232,10 @@ void BindHand(py::module_& m) {
           "Largest abduction spread index-middle, middle-ring, ring-little, (3,), radians.")
       .def_readwrite("fingertip_top_speed_mps", &HandModel::fingertip_top_speed_mps)
       .def_readwrite("wrist_top_speed_mps", &HandModel::wrist_top_speed_mps)
+      .def_property_readonly("length_m", &HandLength,
+                             "The mean over the four fingers of the wrist's distance to the MCP "
+                             "head plus the phalanges, metres (adult(size): size times the "
+                             "adult's).")
       .def("validate", &HandModel::Validate, "Raise ValueError naming the first unphysical field.")
       .def_property_readonly(
           "joint_names",

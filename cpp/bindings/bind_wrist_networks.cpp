@@ -379,6 +379,10 @@ void BindWristNetworks(py::module_& m) {
                              [](const WristNetworks& n) { return WristNetworkKindName(n.kind()); })
       .def_property_readonly("parameter_count", &WristNetworks::parameter_count,
                              "Weights and biases in all.")
+      .def_property("trained_hand_length_m", &WristNetworks::trained_hand_length_m,
+                    &WristNetworks::set_trained_hand_length_m,
+                    "Hand.length_m of the hand whose examples the networks learned (the adult "
+                    "hand's unless set; network files record it).")
       .def("predict", &Predict, py::arg("targets"), py::arg("constrained"),
            "Wrist parameters (N, 6) for pad targets (N, 4, 3) (violin frame, metres) with "
            "constrained flags (N, 4); NaN rows where no finger is constrained.");

@@ -56,6 +56,16 @@ void RequireRange(const JointRange& range, const std::string& where) {
 
 }  // namespace
 
+double HandLength(const HandModel& hand) {
+  double sum = 0.0;
+  for (int f = 0; f < kFingerCount; ++f) {
+    const DigitModel& d = hand.digits[f];
+    sum += glm::length(d.base_position) + d.segment_length_m[0] + d.segment_length_m[1] +
+           d.segment_length_m[2];
+  }
+  return sum / kFingerCount;
+}
+
 HandModel HandModel::Adult(double size_factor) {
   if (!(size_factor > 0.0 && size_factor <= kMaxSizeFactor)) {
     throw std::invalid_argument("size_factor must lie in (0, " + std::to_string(kMaxSizeFactor) +

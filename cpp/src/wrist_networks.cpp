@@ -121,7 +121,16 @@ WristNetworkKind WristNetworkKindFromName(const std::string& name) {
 }
 
 WristNetworks::WristNetworks(WristNetworkKind kind, std::vector<Mlp> networks)
-    : kind_(kind), networks_(std::move(networks)) {}
+    : kind_(kind),
+      networks_(std::move(networks)),
+      trained_hand_length_m_(HandLength(HandModel::Adult())) {}
+
+void WristNetworks::set_trained_hand_length_m(double length_m) {
+  Require(length_m > 0.0 && std::isfinite(length_m),
+          "WristNetworks.trained_hand_length_m must be positive and finite, got " +
+              std::to_string(length_m));
+  trained_hand_length_m_ = length_m;
+}
 
 WristNetworks WristNetworks::PaperSet(std::uint64_t seed) {
   std::vector<Mlp> networks;

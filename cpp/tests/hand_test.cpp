@@ -41,6 +41,22 @@ TEST(Hand, AdultModelIsValidAndScales) {
   EXPECT_THROW(HandModel::Adult(NAN), std::invalid_argument);
 }
 
+// The hand's length from the adult's published lengths: each finger's metacarpal (the wrist
+// to the carpus, then the carpus to the MCP head) and phalanges, averaged over the fingers.
+TEST(Hand, LengthIsTheMeanReachOfTheFingersAndScales) {
+  const HandModel adult = HandModel::Adult();
+  double sum = 0.0;
+  for (int f = 0; f < kFingerCount; ++f) {
+    const DigitModel& d = adult.digits[f];
+    sum += std::sqrt(glm::dot(d.base_position, d.base_position)) + d.segment_length_m[0] +
+           d.segment_length_m[1] + d.segment_length_m[2];
+  }
+  EXPECT_NEAR(HandLength(adult), sum / 4.0, 1e-15);
+  EXPECT_GT(HandLength(adult), 0.15);  // a hand's length, wrist to fingertip: about 16-19 cm
+  EXPECT_LT(HandLength(adult), 0.20);
+  EXPECT_NEAR(HandLength(HandModel::Adult(0.8)), 0.8 * HandLength(adult), 1e-15);
+}
+
 TEST(Hand, MetacarpalsHaveTheirMeasuredLengths) {
   const HandModel hand = HandModel::Adult();
   const double metacarpal[4] = {0.0681, 0.0646, 0.0580, 0.0537};

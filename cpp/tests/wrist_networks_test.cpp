@@ -107,6 +107,14 @@ TEST(WristNetworks, ThePaperSetHasThePapersTopologies) {
   // 4 x (3-3: 12, 3-6-3: 45) + 6 x (6-3: 21, 6-6-3: 63)
   EXPECT_EQ(parameters, 4 * (12 + 45) + 6 * (21 + 63));
   EXPECT_EQ(set.parameter_count(), parameters);
+  // Made for the adult hand unless told otherwise.
+  WristNetworks trained = set;
+  EXPECT_EQ(trained.trained_hand_length_m(), HandLength(HandModel::Adult()));
+  trained.set_trained_hand_length_m(0.128);
+  EXPECT_EQ(trained.trained_hand_length_m(), 0.128);
+  for (double bad : {0.0, -0.1, double(NAN), double(INFINITY)}) {
+    EXPECT_THROW(trained.set_trained_hand_length_m(bad), std::invalid_argument);
+  }
 
   const WristNetworks single = WristNetworks::Single({32, 16}, Activation::kRelu, 1);
   EXPECT_EQ(single.network(0).layer_sizes(), (std::vector<int>{16, 32, 16, 6}));

@@ -410,6 +410,11 @@ class Hand:
         The 21 joint names in skeleton order: 'wrist', then per digit mcp, pip, dip, tip (thumb: cmc, mcp, ip, tip).
         """
     @property
+    def length_m(self) -> float:
+        """
+        The mean over the four fingers of the wrist's distance to the MCP head plus the phalanges, metres (adult(size): size times the adult's).
+        """
+    @property
     def max_spread_rad(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         Largest abduction spread index-middle, middle-ring, ring-little, (3,), radians.
@@ -1371,6 +1376,14 @@ class WristNetworks:
         """
         Weights and biases in all.
         """
+    @property
+    def trained_hand_length_m(self) -> float:
+        """
+        Hand.length_m of the hand whose examples the networks learned (the adult hand's unless set; network files record it).
+        """
+    @trained_hand_length_m.setter
+    def trained_hand_length_m(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class NetworkWristOptions:
     """
     NN mode's settings: the drift to the rest pose with no constrained finger, and the repair of a wrist that misses a stop.

@@ -7,6 +7,7 @@ import math
 import numbers
 import os
 import time
+import warnings
 from collections.abc import Callable, Iterable, Iterator
 from typing import Any
 
@@ -22,6 +23,10 @@ from violinhand.training import load_wrist_networks
 
 # The ways animate() finds the wrist in each frame.
 MODES = ("nn", "optimize")
+# NN mode warns when the hand that plays is longer or shorter than the one its networks
+# learned by more than this share: at 0.8 or 1.2 times the adult hand the adult networks'
+# wrist lies about 20 mm from the optimiser's for that hand, against 5 mm (README, NN mode).
+HAND_MISMATCH_SHARE = 0.01
 
 
 def finger(
@@ -99,6 +104,10 @@ def animate(
 
     Raises:
         ValueError: a bad argument (before any work), or a score that cannot be played.
+
+    Warns:
+        UserWarning: in NN mode, when the networks learned a hand of another length than
+            `hand` (HAND_MISMATCH_SHARE).
     """
     fps = check_fps(fps)
     if tempo is not None:
@@ -109,6 +118,8 @@ def animate(
     hand = _hand_from(hand)
     if mode == "nn" and not isinstance(networks, _core.WristNetworks):
         networks = load_wrist_networks(networks)
+    if mode == "nn":
+        _warn_unless_trained_for(hand, networks)
     if output is not None:
         usd.check_output_path(output)
     if isinstance(score, Score):
@@ -154,6 +165,18 @@ def animate(
     if output is not None:
         performance.write_usd(output, hand=hand)
     return performance
+
+
+def _warn_unless_trained_for(hand: Hand, networks: _core.WristNetworks) -> None:
+    trained = networks.trained_hand_length_m
+    if abs(hand.length_m / trained - 1.0) > HAND_MISMATCH_SHARE:
+        warnings.warn(
+            f"the wrist networks learned a hand {1000 * trained:.1f} mm long and this one is "
+            f"{1000 * hand.length_m:.1f} mm: NN mode's wrist will lie farther from the "
+            "optimiser's and its repairs do more of the work; train networks for this hand "
+            "(violinhand train --hand-size) or use mode='optimize'",
+            stacklevel=3,
+        )
 
 
 def _hand_from(hand: Hand | float | None) -> Hand:

@@ -92,6 +92,12 @@ def score_from_arguments(args: argparse.Namespace) -> Score:
     )
 
 
+def _add_hand_size(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--hand-size", type=float, default=1.0, help="the adult hand scaled (default 1)"
+    )
+
+
 def _configure_score(parser: argparse.ArgumentParser) -> None:
     add_score_arguments(parser)
     parser.add_argument("--notes", action="store_true", help="also print every note")
@@ -120,9 +126,7 @@ def _configure_finger(parser: argparse.ArgumentParser) -> None:
         help="also print each note's K next best placements, with the total effort of the"
         " best fingering through each",
     )
-    parser.add_argument(
-        "--hand-size", type=float, default=1.0, help="the adult hand scaled (default 1)"
-    )
+    _add_hand_size(parser)
 
 
 @command(
@@ -158,8 +162,9 @@ def _configure_animate(parser: argparse.ArgumentParser) -> None:
         default=default_mode,
         help=f"how the wrist is found in each frame (default {default_mode})",
     )
+    _add_hand_size(parser)
     parser.add_argument(
-        "--hand-size", type=float, default=1.0, help="the adult hand scaled (default 1)"
+        "--weights", help="NN mode's network file (`violinhand train -o`; default: the shipped)"
     )
     parser.add_argument(
         "--preview", help="also draw a contact sheet of the hand at every note group (.png)"
@@ -183,6 +188,7 @@ def _run_animate(args: argparse.Namespace) -> int:
         fps=args.fps,
         hand=hand,
         mode=args.mode,
+        networks=args.weights,
         progress=not args.quiet,
     )
     written = [args.output]
@@ -249,6 +255,7 @@ def _configure_train(parser: argparse.ArgumentParser) -> None:
         "--epochs", type=int, default=2000, help="most epochs per network (default 2000)"
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of examples and weights")
+    _add_hand_size(parser)
     parser.add_argument(
         "--networks",
         choices=(*training.NETWORK_KINDS, "both"),
@@ -288,6 +295,7 @@ def _run_train(args: argparse.Namespace) -> int:
         threads=args.threads,
         loss_curve=loss_curve,
         examples=examples,
+        hand=Hand.adult(args.hand_size),
         progress=not args.quiet,
     )
     if args.save_examples and examples is None:

@@ -73,6 +73,10 @@ LABELLER_PREFIX = "labeller_"
 # convention this version no longer reads.
 WRIST_POSITION_ATTRIBUTE = "wrist_position"
 WRIST_POSITION_FROM_PADS = "offset_from_pad_mean"
+# The network file attribute that records the length (Hand.length_m, metres) of the hand whose
+# examples the networks learned: their wrist suits that hand alone. Files without it were made
+# before it, all from the adult hand.
+TRAINED_HAND_ATTRIBUTE = "trained_hand_length_m"
 
 
 def _default_weights() -> Path:
@@ -111,24 +115,33 @@ def load_wrist_networks(
     weights without `path`."""
     if kind not in NETWORK_KINDS:
         raise ValueError(f"kind must be one of {', '.join(NETWORK_KINDS)}, got {kind!r}")
-    return _core.WristNetworks.from_networks(_load_wrist_file(path), kind)
+    networks, hand_length_m = _load_wrist_file(path)
+    return _trained_for(_core.WristNetworks.from_networks(networks, kind), hand_length_m)
 
 
 def load_labellers(path: str | os.PathLike[str] | None = None) -> list[_core.WristNetworks]:
     """The relabelling's networks (labeller_1, labeller_2, ...) of a network file written by
     train(), in the order they relabelled; the package's default weights without `path`.
     Empty for a file trained without relabelling."""
-    networks = _load_wrist_file(path)
+    networks, hand_length_m = _load_wrist_file(path)
     labellers = []
     while f"{LABELLER_PREFIX}{len(labellers) + 1}" in networks:
         net = networks[f"{LABELLER_PREFIX}{len(labellers) + 1}"]
-        labellers.append(_core.WristNetworks.from_networks({"single": net}, "single"))
+        labeller = _core.WristNetworks.from_networks({"single": net}, "single")
+        labellers.append(_trained_for(labeller, hand_length_m))
     return labellers
 
 
-def _load_wrist_file(path: str | os.PathLike[str] | None) -> dict[str, Mlp]:
-    """The networks of a wrist network file (the package's without `path`), refused with the
-    reason when its position outputs are not read as this version reads them."""
+def _trained_for(networks: _core.WristNetworks, hand_length_m: float) -> _core.WristNetworks:
+    networks.trained_hand_length_m = hand_length_m
+    return networks
+
+
+def _load_wrist_file(path: str | os.PathLike[str] | None) -> tuple[dict[str, Mlp], float]:
+    """The networks of a wrist network file (the package's without `path`) and the length of
+    the hand they learned (the adult hand's where the file does not record it), refused with
+    the reason when its position outputs are not read as this version reads them or that
+    length is not a positive number of metres."""
     source = DEFAULT_WEIGHTS if path is None else Path(path)
     networks, attributes = load_networks_and_attributes(source)
     convention = attributes.get(WRIST_POSITION_ATTRIBUTE)
@@ -138,7 +151,19 @@ def _load_wrist_file(path: str | os.PathLike[str] | None) -> dict[str, Mlp]:
             f"{convention or 'the wrist position itself (an older version wrote it)'!r}, not "
             f"{WRIST_POSITION_FROM_PADS!r}: train them again with `violinhand train`"
         )
-    return networks
+    recorded = attributes.get(TRAINED_HAND_ATTRIBUTE)
+    if recorded is None:
+        return networks, _core.Hand.adult().length_m
+    try:
+        hand_length_m = float(recorded)
+    except ValueError:
+        hand_length_m = float("nan")
+    if not (hand_length_m > 0 and np.isfinite(hand_length_m)):
+        raise ValueError(
+            f"{os.fspath(source)!r}: attribute {TRAINED_HAND_ATTRIBUTE!r} must be a positive "
+            f"length in metres, got {recorded!r}"
+        )
+    return networks, hand_length_m
 
 
 def save_examples(path: str | os.PathLike[str], examples: _core.WristExampleSet) -> None:
@@ -169,7 +194,7 @@ def _bar(total: int, desc: str, enabled: bool) -> Iterator[Callable[[int, int], 
 
 
 def _generate(
-    samples: int, seed: int, starts: int, threads: int, progress: bool
+    hand: _core.Hand, samples: int, seed: int, starts: int, threads: int, progress: bool
 ) -> _core.WristExampleSet:
     options = _core.WristExampleOptions()
     options.samples = samples
@@ -178,7 +203,7 @@ def _generate(
     options.threads = threads
     options.validate()
     with _bar(samples, "sampling examples", progress) as update:
-        return _core.generate_wrist_examples(_core.Hand.adult(), _core.Violin(), options, update)
+        return _core.generate_wrist_examples(hand, _core.Violin(), options, update)
 
 
 def _example_options(threads: int) -> _core.WristExampleOptions:
@@ -188,6 +213,7 @@ def _example_options(threads: int) -> _core.WristExampleOptions:
 
 
 def _relabel(
+    hand: _core.Hand,
     examples: _core.WristExampleSet,
     rounds: int,
     epochs: int,
@@ -198,11 +224,12 @@ def _relabel(
     labellers, counts = [], []
     for _ in range(rounds):
         labeller, _, _ = _train_kind("single", examples, epochs, seed, threads, progress)
+        labeller.trained_hand_length_m = hand.length_m
         with _bar(len(examples), "relabelling examples", progress) as update:
             examples, count = _core.relabel_wrist_examples(
                 examples,
                 labeller,
-                _core.Hand.adult(),
+                hand,
                 _core.Violin(),
                 _example_options(threads),
                 update,
@@ -288,6 +315,7 @@ def train(
     threads: int | None = None,
     loss_curve: str | os.PathLike[str] | None = None,
     examples: _core.WristExampleSet | None = None,
+    hand: _core.Hand | None = None,
     progress: bool = True,
 ) -> TrainingResult:
     """Make `samples` training examples with the wrist optimiser (each from `starts` starts),
@@ -295,7 +323,9 @@ def train(
     for at most `epochs` epochs (early stopping on 10 % held out); `seed` fixes the examples
     and the weights. With `output` (.npz) the networks and the labellers are written there;
     with `loss_curve` (.png) the cost curves. `examples` skips the sampling and starts from
-    those (as sampled: TrainingResult.sampled_examples). `threads` defaults to every core."""
+    those (as sampled: TrainingResult.sampled_examples, made with the same hand). `hand` is the
+    hand whose wrist the networks learn (None: the adult hand; the file records its length,
+    and NN mode warns when it plays another). `threads` defaults to every core."""
     if samples < 1 or epochs < 1:
         raise ValueError(f"samples and epochs must be >= 1, got {samples} and {epochs}")
     if relabel_rounds < 0:
@@ -305,17 +335,19 @@ def train(
     target = None if output is None else files.check_output_path(output, [".npz"])
     curve = None if loss_curve is None else files.check_output_path(loss_curve, [".png"])
     threads = threads or os.cpu_count() or 1
+    hand = _core.Hand.adult() if hand is None else hand
+    hand.validate()
 
     start = time.perf_counter()
     if examples is None:
-        examples = _generate(samples, seed, starts, threads, progress)
+        examples = _generate(hand, samples, seed, starts, threads, progress)
     generation_s = time.perf_counter() - start
     if len(examples) == 0:
         raise ValueError("the optimiser found no feasible example to train on")
     sampled = examples
     start = time.perf_counter()
     examples, labellers, relabelled = _relabel(
-        sampled, relabel_rounds, epochs, seed, threads, progress
+        hand, sampled, relabel_rounds, epochs, seed, threads, progress
     )
     relabelling_s = time.perf_counter() - start
 
@@ -326,13 +358,18 @@ def train(
         networks[kind], summaries[kind], training_s[kind] = _train_kind(
             kind, examples, epochs, seed, threads, progress
         )
+        networks[kind].trained_hand_length_m = hand.length_m
     if target is not None:
         named: dict[str, _core.Mlp] = {}
         for kind_networks in networks.values():
             named.update(kind_networks.networks())
         for r, labeller in enumerate(labellers):
             named[f"{LABELLER_PREFIX}{r + 1}"] = labeller.networks()["single"]
-        save_networks(target, named, {WRIST_POSITION_ATTRIBUTE: WRIST_POSITION_FROM_PADS})
+        attributes = {
+            WRIST_POSITION_ATTRIBUTE: WRIST_POSITION_FROM_PADS,
+            TRAINED_HAND_ATTRIBUTE: repr(hand.length_m),
+        }
+        save_networks(target, named, attributes)
     if curve is not None:
         plot_loss_curves(summaries, curve)
     return TrainingResult(

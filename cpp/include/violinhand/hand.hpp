@@ -98,6 +98,11 @@ struct HandPose {
   std::array<std::array<double, kAnglesPerDigit>, kDigitCount> angles{};
 };
 
+/// The hand's length, metres: the mean over the four fingers of the wrist's distance to the
+/// MCP head plus the three phalanges, the reach of an outstretched finger. Adult(size) has
+/// size times the adult's. It tells whether wrist networks learned the hand that plays.
+double HandLength(const HandModel& hand);
+
 /// A rigid transform (rotation then translation): p' = rotation * p + translation.
 struct RigidTransform {
   glm::dmat3 rotation{1.0};

@@ -117,6 +117,12 @@ class WristNetworks {
   /// Total weights and biases.
   int parameter_count() const;
 
+  /// HandLength of the hand whose examples the networks learned, metres (the adult hand's
+  /// unless set; network files record it). Their wrist suits that hand alone.
+  double trained_hand_length_m() const { return trained_hand_length_m_; }
+  /// std::invalid_argument unless positive and finite.
+  void set_trained_hand_length_m(double length_m);
+
   /// A workspace that fits these networks.
   WristNetworkWorkspace MakeWorkspace() const;
 
@@ -149,6 +155,7 @@ class WristNetworks {
   WristNetworkKind kind_;
   // The set: position network of member m at 2m, orientation network at 2m + 1. Single: one.
   std::vector<Mlp> networks_;
+  double trained_hand_length_m_;
 };
 
 // ---------------------------------------------------------------------------------------
