@@ -725,9 +725,9 @@ FrameSolution SolveFrameWithNetworks(FrameSolver& solver, const WristNetworks& n
   NetworkFrameInfo frame;
   frame.member = WristNetworkMember(targets.pad_constrained);
   frame.predicted = networks.Predict(targets, workspace, &p);
-  WristState wrist;
+  WristState wrist, networks_wrist;
   if (frame.predicted) {
-    wrist = FromWristParameters(wrist_options, p);
+    wrist = networks_wrist = FromWristParameters(wrist_options, p);
     const glm::dvec3 step = wrist.position - previous.wrist.position;
     const double distance = glm::length(step);
     const double reach = kTopSpeedShare * solver.hand().wrist_top_speed_mps * dt_s;
@@ -771,6 +771,30 @@ FrameSolution SolveFrameWithNetworks(FrameSolver& solver, const WristNetworks& n
       fallback = solver.Solve(targets, previous, dt_s);
       evaluations += fallback.evaluations;
       frame.polished |= fallback.feasible;
+    }
+    if (!fallback.feasible) {
+      // G without the shift term, polished from the networks' own wrist: the shift term's
+      // pull toward the frame before can hold every search above in a collision while a
+      // feasible wrist lies centimetres away (the networks' answer is near it); the driver
+      // then brings the hand there within its top speeds.
+      FrameSolver trainer(solver.hand(), solver.violin(),
+                          WristExampleOptions::TrainingWristOptions(wrist_options));
+      WristRepair polish = options.repair;
+      polish.polish_infeasible = true;
+      const FrameSolution trained =
+          trainer.SolveWithWrist(targets, previous, dt_s, networks_wrist, polish);
+      evaluations += trained.evaluations;
+      if (trained.feasible) {
+        solver.Restore(before);
+        int steps = 0;
+        fallback =
+            solver.SolveWithWrist(targets, previous, dt_s, trained.pose.wrist, steps_only, &steps);
+        evaluations += fallback.evaluations;
+        if (fallback.feasible) {
+          frame.polished = true;
+          frame.reach_steps = steps;
+        }
+      }
     }
     if (fallback.feasible) {
       solution = fallback;

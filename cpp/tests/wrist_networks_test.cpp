@@ -812,5 +812,40 @@ TEST(NetworkMode, AFrameLeftInfeasibleWhereTheFrameBeforeWasTooIsSolved) {
   EXPECT_LT(s.fallback.g, s.raw.g);
 }
 
+// Networks that answer the optimiser's wrist, the frame before 3 cm nearer the fingerboard
+// (a knuckle in the instrument), a hand too slow to leave it in one frame (5 cm/s) and a
+// shift term so heavy that every search anchored there stays near it: the networks' wrist
+// at the top speed, its polish, the held wrist and the optimisation mode's solve all
+// collide. G without the shift term, polished from the networks' wrist, finds the wrist that
+// reaches both stops, and the frame takes it.
+TEST(NetworkMode, AFrameHeldInACollisionByTheShiftTermTakesTheTrainingModesAnswer) {
+  Fixture fx;
+  FrameSolver settle(fx.hand, fx.violin, fx.options);
+  OffsetNetworksFrame frame = OffsetNetworks(fx, settle, 0.0);
+  ASSERT_TRUE(frame.optimised.feasible);
+  WristParameters pressed = ToWristParameters(fx.options, frame.optimised.pose.wrist);
+  pressed[2] -= 0.03;
+  frame.previous.wrist = FromWristParameters(fx.options, pressed);
+  WristOptions heavy = fx.options;
+  heavy.weight_wrist_shift = 1e6;
+  HandModel slow = fx.hand;
+  slow.wrist_top_speed_mps = 0.05;
+  FrameSolver solver(slow, fx.violin, heavy);
+  WristRepair steps_only = NetworkWristOptions().repair;
+  steps_only.polish_infeasible = false;
+  ASSERT_FALSE(
+      solver.SolveWithWrist(frame.targets, frame.previous, kDt60, frame.previous.wrist, steps_only)
+          .feasible);
+  ASSERT_FALSE(solver.Solve(frame.targets, frame.previous, kDt60).feasible);
+  NetworkFrameInfo info;
+  const FrameSolution s = frame.Solve(solver, NetworkWristOptions(), &info);
+  EXPECT_TRUE(s.feasible);
+  EXPECT_TRUE(info.polished);
+  EXPECT_FALSE(info.held);
+  EXPECT_TRUE(PadsOnStops(fx.hand, frame, s.pose));
+  // Near the optimiser's wrist, where the networks pointed.
+  EXPECT_LT(glm::distance(s.pose.wrist.position, frame.optimised.pose.wrist.position), 0.005);
+}
+
 }  // namespace
 }  // namespace violinhand
