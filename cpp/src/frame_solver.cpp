@@ -258,10 +258,58 @@ FrameSolution FrameSolver::Optimise(const FrameTargets& targets, const HandPose&
   } else {
     out = Complete(FromWristParameters(options_, best), summary);
   }
+  if (!out.feasible) {
+    // The last resort, from the reference wrist.
+    const Carried kept = carried();
+    velocity_ = velocity_before;
+    const FrameSolution unshifted = SolveWithoutShift(targets, previous, dt_s, reference_,
+                                                      WristRepair::ReachAndPolish());
+    if (unshifted.feasible) {
+      out = unshifted;
+    } else {
+      Restore(kept);
+    }
+  }
   rescue_failed_ = !out.feasible;
   rescue_failed_begun_ = begun_frames_;
   rescue_failed_targets_ = targets_;
   return out;
+}
+
+FrameSolution FrameSolver::SolveWithoutShift(const FrameTargets& targets,
+                                             const HandPose& previous, double dt_s,
+                                             const WristState& start, const WristRepair& repair) {
+  const Carried before = carried();
+  FrameSolution found;
+  {
+    // The training mode's weights for this solve only, also when it throws.
+    struct Weights {
+      WristOptions& options;
+      double shift = options.weight_wrist_shift, rest = options.weight_wrist_rest;
+      ~Weights() {
+        options.weight_wrist_shift = shift;
+        options.weight_wrist_rest = rest;
+      }
+    } kept{options_};
+    options_.weight_wrist_shift = kTrainingWristShiftWeight;
+    options_.weight_wrist_rest = kTrainingWristRestWeight;
+    found = SolveWithWrist(targets, previous, dt_s, start, repair);
+  }
+  Restore(before);
+  WristRepair steps_only = repair;
+  steps_only.polish_infeasible = false;
+  FrameSolution out = SolveWithWrist(targets, previous, dt_s, found.pose.wrist, steps_only);
+  out.wrist_summary.iterations += found.wrist_summary.iterations;
+  out.wrist_summary.evaluations += found.wrist_summary.evaluations;
+  out.evaluations += found.evaluations;
+  return out;
+}
+
+WristRepair WristRepair::ReachAndPolish() {
+  WristRepair repair;
+  repair.reach_iterations = 8;
+  repair.polish_infeasible = true;
+  return repair;
 }
 
 void WristRepair::Validate() const {

@@ -283,8 +283,8 @@ bool WristNetworks::Predict(const FrameTargets& targets, WristNetworkWorkspace& 
 
 WristOptions WristExampleOptions::TrainingWristOptions(const WristOptions& base) {
   WristOptions options = base;
-  options.weight_wrist_shift = 0.0;
-  options.weight_wrist_rest = 1.0;
+  options.weight_wrist_shift = kTrainingWristShiftWeight;
+  options.weight_wrist_rest = kTrainingWristRestWeight;
   return options;
 }
 
@@ -707,12 +707,7 @@ void NetworkWristOptions::Validate() const {
   repair.Validate();
 }
 
-WristRepair NetworkWristOptions::DefaultRepair() {
-  WristRepair repair;
-  repair.reach_iterations = 8;
-  repair.polish_infeasible = true;
-  return repair;
-}
+WristRepair NetworkWristOptions::DefaultRepair() { return WristRepair::ReachAndPolish(); }
 
 FrameSolution SolveFrameWithNetworks(FrameSolver& solver, const WristNetworks& networks,
                                      WristNetworkWorkspace& workspace,
@@ -773,28 +768,13 @@ FrameSolution SolveFrameWithNetworks(FrameSolver& solver, const WristNetworks& n
       frame.polished |= fallback.feasible;
     }
     if (!fallback.feasible) {
-      // G without the shift term, polished from the networks' own wrist: the shift term's
-      // pull toward the frame before can hold every search above in a collision while a
-      // feasible wrist lies centimetres away (the networks' answer is near it); the driver
-      // then brings the hand there within its top speeds.
-      FrameSolver trainer(solver.hand(), solver.violin(),
-                          WristExampleOptions::TrainingWristOptions(wrist_options));
-      WristRepair polish = options.repair;
-      polish.polish_infeasible = true;
-      const FrameSolution trained =
-          trainer.SolveWithWrist(targets, previous, dt_s, networks_wrist, polish);
-      evaluations += trained.evaluations;
-      if (trained.feasible) {
-        solver.Restore(before);
-        int steps = 0;
-        fallback =
-            solver.SolveWithWrist(targets, previous, dt_s, trained.pose.wrist, steps_only, &steps);
-        evaluations += fallback.evaluations;
-        if (fallback.feasible) {
-          frame.polished = true;
-          frame.reach_steps = steps;
-        }
-      }
+      // The last resort, from the networks' own wrist: the shift term's pull toward the
+      // frame before can hold every search above in a collision while a feasible wrist lies
+      // centimetres away, near the networks' answer.
+      solver.Restore(before);
+      fallback = solver.SolveWithoutShift(targets, previous, dt_s, networks_wrist, options.repair);
+      evaluations += fallback.evaluations;
+      frame.polished |= fallback.feasible;
     }
     if (fallback.feasible) {
       solution = fallback;

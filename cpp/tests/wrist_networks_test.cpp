@@ -815,9 +815,10 @@ TEST(NetworkMode, AFrameLeftInfeasibleWhereTheFrameBeforeWasTooIsSolved) {
 // Networks that answer the optimiser's wrist, the frame before 3 cm nearer the fingerboard
 // (a knuckle in the instrument), a hand too slow to leave it in one frame (5 cm/s) and a
 // shift term so heavy that every search anchored there stays near it: the networks' wrist
-// at the top speed, its polish, the held wrist and the optimisation mode's solve all
-// collide. G without the shift term, polished from the networks' wrist, finds the wrist that
-// reaches both stops, and the frame takes it.
+// at the top speed, its polish, the held wrist and the optimisation mode's solve without
+// its rescue all collide. G without the shift term from the networks' wrist
+// (SolveWithoutShift) finds the wrist that reaches both stops, and the frame takes it. The
+// optimisation mode's rescue ends with the same from the reference wrist, and finds it too.
 TEST(NetworkMode, AFrameHeldInACollisionByTheShiftTermTakesTheTrainingModesAnswer) {
   Fixture fx;
   FrameSolver settle(fx.hand, fx.violin, fx.options);
@@ -828,6 +829,7 @@ TEST(NetworkMode, AFrameHeldInACollisionByTheShiftTermTakesTheTrainingModesAnswe
   frame.previous.wrist = FromWristParameters(fx.options, pressed);
   WristOptions heavy = fx.options;
   heavy.weight_wrist_shift = 1e6;
+  heavy.rescue_infeasible = false;
   HandModel slow = fx.hand;
   slow.wrist_top_speed_mps = 0.05;
   FrameSolver solver(slow, fx.violin, heavy);
@@ -845,6 +847,11 @@ TEST(NetworkMode, AFrameHeldInACollisionByTheShiftTermTakesTheTrainingModesAnswe
   EXPECT_TRUE(PadsOnStops(fx.hand, frame, s.pose));
   // Near the optimiser's wrist, where the networks pointed.
   EXPECT_LT(glm::distance(s.pose.wrist.position, frame.optimised.pose.wrist.position), 0.005);
+  heavy.rescue_infeasible = true;
+  FrameSolver rescuing(slow, fx.violin, heavy);
+  const FrameSolution solved = rescuing.Solve(frame.targets, frame.previous, kDt60);
+  EXPECT_TRUE(solved.feasible);
+  EXPECT_TRUE(PadsOnStops(fx.hand, frame, solved.pose));
 }
 
 }  // namespace

@@ -81,6 +81,12 @@ struct PassiveFingerOptions {
   void Validate() const;
 };
 
+/// The training mode's weights of the wrist terms (WristExampleOptions::TrainingWristOptions,
+/// FrameSolver::SolveWithoutShift): no shift term, since a training example has no frame
+/// before, and the rest term at the shift's usual weight in its place.
+constexpr double kTrainingWristShiftWeight = 0.0;
+constexpr double kTrainingWristRestWeight = 1.0;
+
 /// Weights and scales of G, and the settings of the solves. A term's violation v counts as
 /// weight * (v / scale)^2, so a weight says how many "1 cm of wrist shift" one scale unit of
 /// that violation is worth.
@@ -184,7 +190,9 @@ struct WristOptions {
   /// then told apart from a frame no pose solves. Costs some 10^4 evaluations of G, only in
   /// such frames, and not again in the next frame when that one holds the same stops (the
   /// same finger states, the same targets of the fingers on the strings) and stays
-  /// infeasible: its rescue would start from the same places toward the same stops.
+  /// infeasible: its rescue would start from the same places toward the same stops. Still
+  /// infeasible, the frame is solved once more from the reference wrist on G without its
+  /// shift term (FrameSolver::SolveWithoutShift), and takes that answer where it is feasible.
   bool rescue_infeasible = true;
   double rescue_position_step_m = 0.01;
   double rescue_rotation_step_rad = 0.3;
@@ -280,6 +288,9 @@ struct WristRepair {
   double polish_ftol = 1e-4;
   double polish_xtol = 1e-2;
 
+  /// Eight reach steps, then the polish (NN mode's repair).
+  static WristRepair ReachAndPolish();
+
   /// Throws std::invalid_argument naming the first setting out of its range.
   void Validate() const;
 };
@@ -315,6 +326,17 @@ class FrameSolver {
                                double dt_s, const WristState& wrist,
                                const WristRepair& repair = WristRepair(),
                                int* reach_steps = nullptr);
+
+  /// The last resort for a frame that every search anchored on the frame before leaves
+  /// infeasible: SolveWithWrist from `start` with `repair` on G without its shift term and
+  /// with the rest term at weight 1 (the training mode's G,
+  /// WristExampleOptions::TrainingWristOptions), then the completion of SolveWithWrist at the
+  /// wrist found (reach steps only), whose G weighs the terms as the solver's options do. The
+  /// shift term's pull toward the frame before can hold every other search in a collision
+  /// while a feasible wrist lies centimetres away; the driver then brings the hand there
+  /// within its top speeds. wrist_summary and evaluations count both solves.
+  FrameSolution SolveWithoutShift(const FrameTargets& targets, const HandPose& previous,
+                                  double dt_s, const WristState& start, const WristRepair& repair);
 
   /// Sets the frame that EvaluateG and MinimizeWrist work on: the targets, the previous
   /// pose (IK starts, the wrist shift's origin) and the passive fingers' predicted angles

@@ -383,16 +383,17 @@ struct NetworkWristOptions {
   /// pressing a neighbour's bone that the polish and the solve after it left): the hand
   /// holds the wrist of the frame before, moved onto the stops by the reach steps; if that
   /// is infeasible too, the frame is solved as in the optimisation mode with its rescue
-  /// search (FrameSolver::Solve from the frame before); if that is infeasible too, G without
-  /// the shift term (the training mode's) is polished from the networks' own wrist, whose
-  /// answer the frame takes where it is feasible (the driver keeps the hand within its top
-  /// speeds). The first of them that is feasible replaces the frame. On the whole first
-  /// violin part of Mozart's K. 155 at 60 fps with the shipped networks the first two took
-  /// 13 -> 7 infeasible frames of 17,106 (a pre-flying little finger 3.2 mm inside the
-  /// instrument in bars 1-16 among those made feasible), 8 % more CPU time; the third took
-  /// K. 458/i's first violin part from 25 to 18 and K. 80/i's from 7 to 4, and with
-  /// networks trained for the 0.8 hand K. 155/i's from 84 to 17, where a run of 60 frames was
-  /// held in a collision 35 mm from the optimiser's wrist.
+  /// search (FrameSolver::Solve from the frame before); if that is infeasible too, the frame
+  /// is solved on G without the shift term from the networks' own wrist
+  /// (FrameSolver::SolveWithoutShift; the driver keeps the hand within its top speeds). The
+  /// first of them that is feasible replaces the frame. On the whole first violin part of
+  /// Mozart's K. 155 at 60 fps with the shipped networks the first two took 13 -> 7
+  /// infeasible frames of 17,106 (a pre-flying little finger 3.2 mm inside the instrument in
+  /// bars 1-16 among those made feasible), 8 % more CPU time; the third (with the
+  /// optimisation mode's own last resort) took K. 458/i's first violin part from 25 to 22
+  /// and K. 80/i's from 7 to 4, and with networks trained for the 0.8 hand K. 155/i's from
+  /// 84 to 15, where a run of 60 frames was held in a collision 35 mm from the optimiser's
+  /// wrist.
   bool hold_or_solve_infeasible = true;
 
   static WristRepair DefaultRepair();
