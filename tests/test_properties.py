@@ -15,7 +15,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
-from hypothesis import Phase, given, note, settings
+from hypothesis import Phase, example, given, note, settings
 from hypothesis import strategies as st
 
 import violinhand
@@ -208,6 +208,18 @@ ANIMATE_EXAMPLES = int(os.environ.get("VIOLINHAND_ANIMATE_EXAMPLES", "8"))
 
 @settings(max_examples=ANIMATE_EXAMPLES, phases=[Phase.explicit, Phase.reuse, Phase.generate])
 @given(score=playable_melodies(), fps=st.sampled_from(FRAME_RATES))
+# Found with --hypothesis-seed=10: NN mode's hand, going toward a wrist beyond the top speeds,
+# found no share of the way feasible as it was and pressed bone on bone; the reach steps
+# within the top speeds make one feasible.
+@example(
+    score=Score.from_notes(
+        [68, 65, 68, 76, 61, 65, 66, 68],
+        [0.0, 0.5, 1.5, 1.5, 2.5, 2.5, 3.0, 3.5],
+        [0.5, 1.0, 1.0, 1.0, 0.5, 0.5, 0.5, 0.5],
+        tempo=61.39083587,
+    ),
+    fps=60.0,
+)
 def test_animate_plays_random_playable_scores_physically(score: Score, fps: float) -> None:
     for mode in ("nn", "optimize"):
         note(f"mode={mode}")

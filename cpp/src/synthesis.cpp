@@ -433,9 +433,11 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
     // NN mode: where the polish of the networks' wrist still lies beyond the top speeds
     // (the networks led the hand to a pose from which the stop lies far, and no approach
     // from the frames before gets there), the hand goes toward it no faster than it can: as
-    // far as leaves the frame feasible; where no share does, as far as the sounding fingers
-    // keep their stops without a collision, else as far as they keep their stops, or all the
-    // way when none does. (Feasibility first: with networks retrained by today's recipe, K.
+    // far as leaves the frame feasible; where no share does, as far as leaves it feasible
+    // once the reach steps move the hand onto the stops within the top speeds (on the first
+    // violin part of K. 458/i at 60 fps 12 infeasible frames instead of 22); where none does
+    // either, as far as the sounding fingers keep their stops without a collision, else as
+    // far as they keep their stops, or all the way when none does. (Feasibility first: with networks retrained by today's recipe, K.
     // 155/i bars 1-16 at 60 fps, the farthest share that kept the sounding index and middle
     // fingers on their stops pressed their bones 1-4 mm apart, where a shorter step kept them
     // apart; collisions next: on the whole part, frame 12473, half a step kept the stops but
@@ -445,13 +447,13 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
       const WristState from = p.poses[n - 1].wrist, to = solution.pose.wrist;
       // Each share is tried from the solver's state as frame n's own solve left it.
       const FrameSolver::Carried carried = solver.carried();
-      const auto toward = [&](double share) {
+      const auto toward = [&](double share, const WristRepair& repair) {
         solver.Restore(carried);
         const double u = share * kApproachSpeedShare / jump;
         WristState wrist;
         wrist.position = from.position + u * (to.position - from.position);
         wrist.orientation = glm::slerp(from.orientation, to.orientation, u);
-        return solver.SolveWithWrist(targets, previous, dt, wrist);
+        return solver.SolveWithWrist(targets, previous, dt, wrist, repair);
       };
       const auto sounding_on_stops = [&](const FrameSolution& s) {
         for (int f = 0; f < kFingerCount; ++f) {
@@ -468,7 +470,7 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
       double fallback = kTowardShares[0];
       int fallback_rank = 0;
       for (const double share : kTowardShares) {
-        solution = toward(share);
+        solution = toward(share, WristRepair());
         if (solution.feasible) break;
         const int rank = sounding_on_stops(solution) ? (solution.collision ? 1 : 2) : 0;
         if (rank > fallback_rank) {
@@ -476,7 +478,18 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
           fallback = share;
         }
       }
-      if (!solution.feasible) solution = toward(fallback);
+      // No share feasible as it is: each moved onto the stops by the reach steps, where the
+      // hand stays within its top speeds.
+      WristRepair reach = options.networks.repair;
+      reach.polish_infeasible = false;
+      for (const double share : kTowardShares) {
+        if (solution.feasible) break;
+        const FrameSolution reached = toward(share, reach);
+        if (reached.feasible && overspeed(from, reached.pose.wrist) <= kApproachSpeedShare) {
+          solution = reached;
+        }
+      }
+      if (!solution.feasible) solution = toward(fallback, WristRepair());
       source = WristSource::kApproaching;
     }
     // The optimisation mode: a wrist that no approach brings within the top speeds lies where

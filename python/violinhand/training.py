@@ -52,8 +52,8 @@ NETWORK_KINDS = ("paper_set", "single")
 # The kind animate() uses by default: the paper's set. The single network lies nearer the
 # training-mode optimiser in position on bench/nn_quality.py's held-out frames (README, "How
 # good": 1.7 against 3.2 mm for the shipped weights), but not in orientation (1.3 against 1.2
-# degrees), NN mode with it leaves more of them infeasible (12 against 6), and its inference
-# takes 14 us a frame, over the goal of 1 us.
+# degrees), its p95 from the optimisation mode is the larger (18.5 against 17.2 mm), and its
+# inference takes 14 us a frame, over the goal of 1 us.
 DEFAULT_KIND = "paper_set"
 # Hidden layers of the single network: three of 128 tanh units (beyond the paper, sections
 # 6.3 and 11; depth mattered more than width, WristTrainOptions::SingleNetworkTrainOptions).
