@@ -208,6 +208,18 @@ ANIMATE_EXAMPLES = int(os.environ.get("VIOLINHAND_ANIMATE_EXAMPLES", "8"))
 
 @settings(max_examples=ANIMATE_EXAMPLES, phases=[Phase.explicit, Phase.reuse, Phase.generate])
 @given(score=playable_melodies(), fps=st.sampled_from(FRAME_RATES))
+# Found with --hypothesis-seed=5: as a chord's two fingers pushed down beside a sounding one,
+# bones came too close in the optimisation mode at 20 fps, until its last resort also ran
+# Powell to the mode's own tolerances.
+@example(
+    score=Score.from_notes(
+        [82, 83, 78, 70, 82, 85, 80],
+        [0.0, 2.0, 2.5, 3.0, 3.0, 3.5, 5.5],
+        [2.0, 0.5, 0.5, 0.5, 0.5, 2.0, 2.0],
+        tempo=104.21343182,
+    ),
+    fps=20.0,
+)
 # Found with --hypothesis-seed=10: NN mode's hand, going toward a wrist beyond the top speeds,
 # found no share of the way feasible as it was and pressed bone on bone; the reach steps
 # within the top speeds make one feasible.

@@ -259,14 +259,21 @@ FrameSolution FrameSolver::Optimise(const FrameTargets& targets, const HandPose&
     out = Complete(FromWristParameters(options_, best), summary);
   }
   if (!out.feasible) {
-    // The last resort, from the reference wrist.
+    // The last resort, from the reference wrist: moved onto the stops and polished, and
+    // if that is infeasible too, Powell to the optimisation mode's own tolerances.
+    WristRepair tight;
+    tight.polish_infeasible = true;
+    tight.polish_ftol = options_.powell.ftol;
+    tight.polish_xtol = options_.powell.xtol;
     const Carried kept = carried();
-    velocity_ = velocity_before;
-    const FrameSolution unshifted = SolveWithoutShift(targets, previous, dt_s, reference_,
-                                                      WristRepair::ReachAndPolish());
-    if (unshifted.feasible) {
-      out = unshifted;
-    } else {
+    for (const WristRepair& repair : {WristRepair::ReachAndPolish(), tight}) {
+      velocity_ = velocity_before;
+      const FrameSolution unshifted =
+          SolveWithoutShift(targets, previous, dt_s, reference_, repair);
+      if (unshifted.feasible) {
+        out = unshifted;
+        break;
+      }
       Restore(kept);
     }
   }

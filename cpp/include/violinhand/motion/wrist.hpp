@@ -192,7 +192,8 @@ struct WristOptions {
   /// same finger states, the same targets of the fingers on the strings) and stays
   /// infeasible: its rescue would start from the same places toward the same stops. Still
   /// infeasible, the frame is solved once more from the reference wrist on G without its
-  /// shift term (FrameSolver::SolveWithoutShift), and takes that answer where it is feasible.
+  /// shift term (FrameSolver::SolveWithoutShift: with the reach steps and the polish, then
+  /// with Powell to options.powell's tolerances), and takes that answer where it is feasible.
   bool rescue_infeasible = true;
   double rescue_position_step_m = 0.01;
   double rescue_rotation_step_rad = 0.3;
