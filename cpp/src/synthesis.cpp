@@ -437,11 +437,12 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
     // once the reach steps move the hand onto the stops within the top speeds (on the first
     // violin part of K. 458/i at 60 fps 12 infeasible frames instead of 22); where none does
     // either, as far as the sounding fingers keep their stops without a collision, else as
-    // far as they keep their stops, or all the way when none does. (Feasibility first: with networks retrained by today's recipe, K.
-    // 155/i bars 1-16 at 60 fps, the farthest share that kept the sounding index and middle
-    // fingers on their stops pressed their bones 1-4 mm apart, where a shorter step kept them
-    // apart; collisions next: on the whole part, frame 12473, half a step kept the stops but
-    // pressed bone on bone, no step kept them apart.)
+    // far as they keep their stops, or all the way when none does. (Feasibility first: with
+    // networks retrained by today's recipe, K. 155/i bars 1-16 at 60 fps, the farthest share
+    // that kept the sounding index and middle fingers on their stops pressed their bones 1-4
+    // mm apart, where a shorter step kept them apart; collisions next: on the whole part,
+    // frame 12473, half a step kept the stops but pressed bone on bone, no step kept them
+    // apart.)
     const double jump = n > 0 ? overspeed(p.poses[n - 1].wrist, solution.pose.wrist) : 0.0;
     if (networks && jump > 1.0) {
       const WristState from = p.poses[n - 1].wrist, to = solution.pose.wrist;
