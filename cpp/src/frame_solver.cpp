@@ -303,9 +303,8 @@ FrameSolution FrameSolver::SolveWithoutShift(const FrameTargets& targets,
     found = SolveWithWrist(targets, previous, dt_s, start, repair);
   }
   Restore(before);
-  WristRepair steps_only = repair;
-  steps_only.polish_infeasible = false;
-  FrameSolution out = SolveWithWrist(targets, previous, dt_s, found.pose.wrist, steps_only);
+  FrameSolution out =
+      SolveWithWrist(targets, previous, dt_s, found.pose.wrist, repair.ReachOnly());
   out.wrist_summary.iterations += found.wrist_summary.iterations;
   out.wrist_summary.evaluations += found.wrist_summary.evaluations;
   out.evaluations += found.evaluations;

@@ -331,8 +331,7 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
     // NN mode moves a wrist on the way that misses the stops onto them, as its networks'.
     WristRepair on_the_way;
     if (networks) {
-      on_the_way = options.networks.repair;
-      on_the_way.polish_infeasible = false;
+      on_the_way = options.networks.repair.ReachOnly();
     }
     for (int j = base + 1; j <= n; ++j) {
       // The wrist on the way (for the frame itself: the wrist it was solved with); where
@@ -481,8 +480,7 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
       }
       // No share feasible as it is: each moved onto the stops by the reach steps, where the
       // hand stays within its top speeds.
-      WristRepair reach = options.networks.repair;
-      reach.polish_infeasible = false;
+      const WristRepair reach = options.networks.repair.ReachOnly();
       for (const double share : kTowardShares) {
         if (solution.feasible) break;
         const FrameSolution reached = toward(share, reach);

@@ -750,8 +750,7 @@ FrameSolution SolveFrameWithNetworks(FrameSolver& solver, const WristNetworks& n
   if (!solution.feasible && frame.predicted && options.hold_or_solve_infeasible) {
     const FrameSolver::Carried after = solver.carried();
     int evaluations = solution.evaluations;
-    WristRepair steps_only = options.repair;
-    steps_only.polish_infeasible = false;
+    const WristRepair steps_only = options.repair.ReachOnly();
     int held_steps = 0;
     solver.Restore(before);
     FrameSolution fallback =
@@ -859,8 +858,7 @@ std::vector<NetworkWristComparison> CompareNetworkWrists(
     const FrameSolution at =
         optimisation.SolveWithWrist(t, previous, dt, FromWristParameters(wrist, c.predicted));
     c.feasible = at.feasible;
-    WristRepair steps_only = NetworkWristOptions::DefaultRepair();
-    steps_only.polish_infeasible = false;
+    const WristRepair steps_only = NetworkWristOptions::DefaultRepair().ReachOnly();
     const FrameSolution stepped = optimisation.SolveWithWrist(
         t, previous, dt, FromWristParameters(wrist, c.predicted), steps_only);
     c.reaches = c.reaches_after_steps = true;

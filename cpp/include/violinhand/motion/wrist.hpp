@@ -291,6 +291,12 @@ struct WristRepair {
 
   /// Eight reach steps, then the polish (NN mode's repair).
   static WristRepair ReachAndPolish();
+  /// This repair's reach steps alone, without the polish.
+  WristRepair ReachOnly() const {
+    WristRepair steps = *this;
+    steps.polish_infeasible = false;
+    return steps;
+  }
 
   /// Throws std::invalid_argument naming the first setting out of its range.
   void Validate() const;

@@ -385,7 +385,8 @@ struct NetworkWristOptions {
   /// is infeasible too, the frame is solved as in the optimisation mode with its rescue
   /// search (FrameSolver::Solve from the frame before); if that is infeasible too, the frame
   /// is solved on G without the shift term from the networks' own wrist
-  /// (FrameSolver::SolveWithoutShift; the driver keeps the hand within its top speeds). The
+  /// (FrameSolver::SolveWithoutShift with `repair`: its polish is what solves there; the
+  /// driver keeps the hand within its top speeds). The
   /// first of them that is feasible replaces the frame. On the whole first violin part of
   /// Mozart's K. 155 at 60 fps with the shipped networks the first two took 13 -> 7
   /// infeasible frames of 17,106 (a pre-flying little finger 3.2 mm inside the instrument in
