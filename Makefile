@@ -62,8 +62,10 @@ $(BLENDER_VENV)/.ready:
 
 blender: $(BLENDER_VENV)/.ready
 
+# The test environment's versions are pinned (tests/constraints.txt), so that a new release
+# of a dependency cannot change what CI sees.
 install: deps $(VENV)/.ready
-	$(BIN)/pip install -q --no-build-isolation ".[test]"
+	$(BIN)/pip install -q --no-build-isolation -c tests/constraints.txt ".[test]"
 
 cpp-test: deps $(VENV)/.ready
 	$(CMAKE) -S . -B build/cpp -DCMAKE_BUILD_TYPE=Release $(CMAKE_CPP_FLAGS)

@@ -60,8 +60,10 @@ def performance(
 
 
 def held_stops(performance: violinhand.Performance) -> np.ndarray:
-    """(M, 3) the point each note's finger holds: its stop's pad target, or for one finger
-    across two strings (a fifth) the point between the two."""
+    """(M, 2, 3) the points where each note's pad may lie: its stop's pad target, or for one
+    finger across two strings (a fifth) the point between the two; and where the same finger
+    plays that stop again next as part of a fifth, the fifth's point (the finger laid across
+    both strings already, a prepared fifth), else the first point again."""
     violin = violinhand.Violin()
     notes = performance.notes
     stops = np.zeros((len(notes), 3))
@@ -69,14 +71,35 @@ def held_stops(performance: violinhand.Performance) -> np.ndarray:
         if notes.finger[j] > 0:
             semitones = int(notes.pitch[j]) - violin.open_pitch_midi[int(notes.string[j])]
             stops[j] = violin.stop_point(int(notes.string[j]), semitones).pad_target
-    held = stops.copy()
+    own = stops.copy()
+    in_fifth = np.zeros(len(notes), dtype=bool)
     for j in range(len(notes)):
         partners = np.flatnonzero(
             (notes.onset_s == notes.onset_s[j]) & (notes.finger == notes.finger[j])
         )
         if notes.finger[j] > 0 and len(partners) == 2:
-            held[j] = stops[partners].mean(axis=0)
-    return held
+            own[j] = stops[partners].mean(axis=0)
+            in_fifth[j] = True
+    prepared = own.copy()
+    for j in np.argsort(-notes.onset_s, kind="stable"):
+        later = np.flatnonzero(
+            (notes.finger == notes.finger[j]) & (notes.onset_s > notes.onset_s[j])
+        )
+        if notes.finger[j] <= 0 or in_fifth[j] or len(later) == 0:
+            continue
+        first_later = later[notes.onset_s[later] == notes.onset_s[later].min()]
+        same_stop = first_later[
+            (notes.string[first_later] == notes.string[j])
+            & (notes.pitch[first_later] == notes.pitch[j])
+        ]
+        if len(same_stop) == 1:
+            prepared[j] = prepared[same_stop[0]]
+    return np.stack([own, prepared], axis=1)
+
+
+def distance_to_held(points: np.ndarray, held: np.ndarray) -> np.ndarray:
+    """(N,) distance of each point (N, 3) to the nearer of its note's held points (N, 2, 3)."""
+    return np.linalg.norm(points[:, None, :] - held, axis=2).min(axis=1)
 
 
 def check_pads_on_their_stops(p: violinhand.Performance) -> None:
@@ -88,8 +111,8 @@ def check_pads_on_their_stops(p: violinhand.Performance) -> None:
     on_time = ~p.notes.late[np.maximum(p.finger_notes, 0)]
     sound = (p.finger_states == violinhand.FINGER_STATES.index("sound")) & on_time
     frames, fingers = np.nonzero(sound)
-    errors = np.linalg.norm(
-        p.fingertip_positions[frames, fingers] - held[p.finger_notes[frames, fingers]], axis=1
+    errors = distance_to_held(
+        p.fingertip_positions[frames, fingers], held[p.finger_notes[frames, fingers]]
     )
     assert errors.max(initial=0.0) <= CONTACT_TOLERANCE_M
     stopped = np.flatnonzero((p.notes.finger > 0) & ~p.notes.late)
@@ -100,7 +123,7 @@ def check_pads_on_their_stops(p: violinhand.Performance) -> None:
     spans_a_frame = p.time[arrival] < p.notes.onset_s[stopped] + p.notes.duration_s[stopped]
     stopped, arrival = stopped[spans_a_frame], arrival[spans_a_frame]
     pads = p.fingertip_positions[arrival, p.notes.finger[stopped] - 1]
-    assert np.linalg.norm(pads - held[stopped], axis=1).max(initial=0.0) <= CONTACT_TOLERANCE_M
+    assert distance_to_held(pads, held[stopped]).max(initial=0.0) <= CONTACT_TOLERANCE_M
 
 
 def check_late_only_where_impossible(p: violinhand.Performance) -> None:

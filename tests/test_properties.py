@@ -232,6 +232,31 @@ ANIMATE_EXAMPLES = int(os.environ.get("VIOLINHAND_ANIMATE_EXAMPLES", "8"))
     ),
     fps=60.0,
 )
+# Found with --hypothesis-seed=11: a finger repeating D#4 on the D string into the fifth
+# D#4-A#4 lies across both strings from the first D#4 on (a prepared fifth), 3 mm from the D
+# string's own stop point; the pad checks accept the fifth's point for the notes before it.
+@example(
+    score=Score.from_notes(
+        [55, 60, 63, 63, 70, 75, 79],
+        [0.0, 0.5, 2.5, 3.0, 3.0, 3.5, 3.5],
+        [0.5, 2.0, 0.5, 0.5, 0.5, 2.0, 2.0],
+        tempo=44.38543893,
+    ),
+    fps=60.0,
+)
+# Found with --hypothesis-seed=25: in NN mode at 20 fps the index landed on the D string as
+# the ring finger left it; the networks' wrist for the two lay beyond the hand's reach in one
+# frame and no wrist within it was feasible, until the hand set off in time for the
+# optimiser's answer.
+@example(
+    score=Score.from_notes(
+        [61, 61, 67, 69, 63, 67],
+        [0.0, 1.0, 1.5, 1.5, 3.5, 4.0],
+        [1.0, 0.5, 2.0, 2.0, 0.5, 2.0],
+        tempo=74.17164488,
+    ),
+    fps=20.0,
+)
 def test_animate_plays_random_playable_scores_physically(score: Score, fps: float) -> None:
     for mode in ("nn", "optimize"):
         note(f"mode={mode}")

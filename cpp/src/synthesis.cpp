@@ -298,8 +298,9 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
   // it are solved again with the wrist on its way there, a little below the top speeds.
   // Kept only if it makes the fastest step of those frames slower and leaves every frame as
   // feasible as it was, with every stop it reached (an infeasible frame may have reached its
-  // stops, a finger in the air touching another).
-  const auto approach = [&](int n, int lengthen, FrameSolution& solution,
+  // stops, a finger in the air touching another). `optimise`: a frame on the way that the
+  // wrist there leaves infeasible is optimised again (the optimisation mode's way).
+  const auto approach = [&](int n, int lengthen, bool optimise, FrameSolution& solution,
                             WristSource& source) -> bool {
     // Nothing to set off for unless the stops are reached there (a finger in the air may
     // still touch another: the frame before may avoid that no better).
@@ -346,9 +347,9 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
                                                   on_stop_m);
       redone.push_back(
           solver.SolveWithWrist(frame_targets[j], before, dt, anchor.wrist, on_the_way));
-      // (NN mode optimises no frame on the way: one its reach steps leave infeasible ends
-      // the approach if it was feasible before, else stays as they leave it.)
-      if (!redone.back().feasible && !networks) {
+      // (Without: one the reach steps leave infeasible ends the approach if it was feasible
+      // before, else stays as they leave it.)
+      if (!redone.back().feasible && optimise) {
         redone.back() = solver.Solve(frame_targets[j], anchor, dt);
       }
       if ((was_feasible && !redone.back().feasible) ||
@@ -425,7 +426,7 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
     // approach).
     for (const int lengthen : kApproachLengthenings) {
       if (n == 0 || p.wrist_source[n - 1] == WristSource::kSpeedLimited ||
-          approach(n, lengthen, solution, source)) {
+          approach(n, lengthen, !networks, solution, source)) {
         break;
       }
     }
@@ -435,13 +436,14 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
     // far as leaves the frame feasible; where no share does, as far as leaves it feasible
     // once the reach steps move the hand onto the stops within the top speeds (on the first
     // violin part of K. 458/i at 60 fps 12 infeasible frames instead of 22); where none does
-    // either, as far as the sounding fingers keep their stops without a collision, else as
-    // far as they keep their stops, or all the way when none does. (Feasibility first: with
-    // networks retrained by today's recipe, K. 155/i bars 1-16 at 60 fps, the farthest share
-    // that kept the sounding index and middle fingers on their stops pressed their bones 1-4
-    // mm apart, where a shorter step kept them apart; collisions next: on the whole part,
-    // frame 12473, half a step kept the stops but pressed bone on bone, no step kept them
-    // apart.)
+    // either, to the optimiser's answer, setting off in time where that lies beyond the top
+    // speeds too (3 instead of 12); where that fails, as far as the sounding fingers keep
+    // their stops without a collision, else as far as they keep their stops, or all the way
+    // when none does. (Feasibility first: with networks retrained by today's recipe, K.
+    // 155/i bars 1-16 at 60 fps, the farthest share that kept the sounding index and middle
+    // fingers on their stops pressed their bones 1-4 mm apart, where a shorter step kept
+    // them apart; collisions next: on the whole part, frame 12473, half a step kept the
+    // stops but pressed bone on bone, no step kept them apart.)
     const double jump = n > 0 ? overspeed(p.poses[n - 1].wrist, solution.pose.wrist) : 0.0;
     if (networks && jump > 1.0) {
       const WristState from = p.poses[n - 1].wrist, to = solution.pose.wrist;
@@ -486,6 +488,25 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
         const FrameSolution reached = toward(share, reach);
         if (reached.feasible && overspeed(from, reached.pose.wrist) <= kApproachSpeedShare) {
           solution = reached;
+        }
+      }
+      // Nor that: the optimisation mode's answer for the frame, whose shift term holds the
+      // wrist near the frame before's, a minimum of G nearer the hand than the networks'; if
+      // that too lies beyond the top speeds, the hand sets off for it in time, the frames on
+      // the way optimised where their wrist leaves them infeasible. (A random melody at 20
+      // fps, the index landing on the string the ring finger left: the hand went 32 mm
+      // toward the networks' wrist for the two and stayed infeasible; the optimiser's lay
+      // 1.2 times as far as the hand goes in a frame, no wrist on the way there was feasible
+      // in that frame, and setting off a frame earlier was.)
+      if (!solution.feasible) {
+        solver.Restore(carried);
+        FrameSolution solved = solver.Solve(targets, previous, dt);
+        if (solved.feasible && overspeed(from, solved.pose.wrist) <= kApproachSpeedShare) {
+          solution = solved;
+        }
+        for (const int lengthen : kApproachLengthenings) {
+          if (solution.feasible || !solved.feasible) break;
+          if (approach(n, lengthen, true, solved, source)) solution = solved;
         }
       }
       if (!solution.feasible) solution = toward(fallback, WristRepair());

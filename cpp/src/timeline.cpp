@@ -167,7 +167,9 @@ std::vector<Contact> BuildContacts(const std::vector<FingeredNote>& notes,
     if (open[played] >= 0) {
       Contact& c = contacts[open[played]];
       if (n.onset_s - c.last_onset_s < kSimultaneous_s) {
-        // One finger on two notes at once: only a fifth, across adjacent strings.
+        // One finger on two notes at once: only a fifth, across adjacent strings. A finger
+        // already down on one of its stops (the note repeated into the fifth) lies across
+        // both strings from its landing on: a prepared fifth.
         if (std::abs(n.string - c.string) != 1 || p.semitones != c.semitones ||
             c.second_string >= 0) {
           throw std::invalid_argument(NoteText(static_cast<int>(j)) + ": finger " +
