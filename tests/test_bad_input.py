@@ -815,6 +815,7 @@ def _cli(capsys: pytest.CaptureFixture[str], argv: list[str]) -> tuple[int, list
         (["render", "{tmp}/s.usda", "-o", "{tmp}/o.png", "--resolution", "9x9"], "resolution"),
         (["train", "-o", "{tmp}/w.npz", "--samples", "0"], "samples"),
         (["train", "-o", "{tmp}/w.npz", "--epochs", "-1"], "epochs"),
+        (["train", "-o", "{tmp}/w.npz", "--piece-frames", "-1"], "piece_frames"),
         (["train", "-o", "{tmp}/w.npz", "--samples", "many"], "invalid int value"),
         (["train", "-o", "{tmp}/nowhere/w.npz", "--samples", "10"], "does not exist"),
         (["train", "-o", "{tmp}/w.txt", "--samples", "10"], "must end in one of"),

@@ -3,6 +3,9 @@ the weights shipped in the package."""
 
 from __future__ import annotations
 
+import importlib.util
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -10,7 +13,8 @@ import violinhand
 from violinhand import _core, cli, training
 from violinhand.mlp_io import load_networks_and_attributes, save_networks
 
-SMALL = dict(samples=10, epochs=15, starts=1, progress=False)
+SMALL = dict(samples=10, epochs=15, starts=1, piece_frames=0, progress=False)
+NN_QUALITY = Path(__file__).resolve().parent.parent / "bench" / "nn_quality.py"
 
 
 @pytest.fixture(scope="module")
@@ -164,6 +168,68 @@ def test_relabelling_lowers_no_label_and_the_labellers_ship_in_the_file(
         training.train(examples=examples, relabel_rounds=-1, **SMALL)
 
 
+def _stop_distance_m(violin: violinhand.Violin, target: np.ndarray, string: int) -> float:
+    """How far `target` lies from the nearest stop on `string` (or between it and the same
+    stop of the string above, a fifth), taken as the segment from its pad target up the
+    surface normal by the timeline's hover height (a push or a pull passes there)."""
+    height = violinhand.TimelineOptions().hover_height_m
+    distances = []
+    for semitones in range(1, violin.highest_semitone + 1):
+        stop = violin.stop_point(string, semitones)
+        stops = [(stop.pad_target, stop.surface_normal)]
+        if string < 3:
+            upper = violin.stop_point(string + 1, semitones)
+            normal = stop.surface_normal + upper.surface_normal
+            stops.append(
+                (0.5 * (stop.pad_target + upper.pad_target), normal / np.linalg.norm(normal))
+            )
+        for point, normal in stops:
+            along = np.clip(np.dot(target - point, normal), 0.0, height)
+            distances.append(np.linalg.norm(target - point - along * normal))
+    return float(min(distances))
+
+
+def test_frames_of_corpus_pieces_become_examples_none_from_the_held_out_works() -> None:
+    spec = importlib.util.spec_from_file_location("nn_quality", NN_QUALITY)
+    nn_quality = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(nn_quality)
+    held_out = {
+        "/".join(str(source).split("/")[:2])
+        for _, source, _, _ in nn_quality.PIECES
+        if isinstance(source, str)
+    }
+    assert held_out == {"mozart/k155", "mozart/k458", "mozart/k80"}
+    trained = {"/".join(work.split("/")[:2]) for work in training.TRAINING_WORKS}
+    assert not trained & held_out
+    # Frames of one short movement: each with a finger on the string, its pad target on a
+    # stop of the violin (or between two, for a fifth), the hand position the fingers imply.
+    hand, violin = violinhand.Hand.adult(), violinhand.Violin()
+    works = ("mozart/k156/movement3",)
+    frames = training.frames_of_works(hand, 30, seed=5, works=works)
+    assert frames["targets"].shape == (30, 4, 3)
+    assert frames["constrained"].any(axis=1).all()
+    assert not frames["open_string_sounding"].any()
+    for k, f in zip(*np.nonzero(frames["constrained"]), strict=True):
+        string = int(frames["string"][k, f])
+        assert _stop_distance_m(violin, frames["targets"][k, f], string) < 1e-9, (k, f)
+    again = training.frames_of_works(hand, 30, seed=5, works=works)
+    np.testing.assert_array_equal(again["targets"], frames["targets"])
+    other = training.frames_of_works(hand, 30, seed=6, works=works)
+    assert not np.array_equal(other["targets"], frames["targets"])
+    # train() solves them after the sampled examples, each feasible one an example.
+    small = {**SMALL, "piece_frames": 12, "piece_works": works}
+    result = training.train(seed=5, kinds=("paper_set",), relabel_rounds=0, **small)
+    assert result.piece_frames == 12
+    made = result.sampled_examples.arrays
+    pieces = len(made["targets"]) - (result.sampled - result.infeasible)
+    assert pieces == 12 - result.piece_infeasible
+    drawn = training.frames_of_works(hand, 12, seed=5, works=works)
+    if result.piece_infeasible == 0:
+        np.testing.assert_array_equal(made["targets"][-12:], drawn["targets"])
+    with pytest.raises(ValueError, match="piece_frames"):
+        training.train(**{**small, "piece_frames": -1})
+
+
 def test_the_networks_learn_the_hand_they_are_given_and_nn_mode_warns_for_another(
     tmp_path,
 ) -> None:
@@ -210,15 +276,17 @@ def test_the_networks_learn_the_hand_they_are_given_and_nn_mode_warns_for_anothe
 def test_the_cli_trains_and_reports(tmp_path, capsys) -> None:
     output = tmp_path / "weights.npz"
     status = cli.main(
-        ["train", "--samples", "6", "--epochs", "5", "--seed", "2", "-o", str(output), "--quiet"]
+        ["train", "--samples", "6", "--epochs", "5", "--seed", "2", "--piece-frames", "0"]
+        + ["-o", str(output), "--quiet"]
     )
     assert status == cli.EXIT_OK
     printed = capsys.readouterr().out
-    assert "examples" in printed and str(output) in printed
+    assert "examples" in printed and "of 0 piece frames" in printed and str(output) in printed
     assert (tmp_path / "weights-loss.png").exists()
     assert training.load_wrist_networks(output, "paper_set").parameter_count == 732
     smaller = tmp_path / "smaller.npz"
     argv = ["train", "--samples", "6", "--epochs", "5", "--hand-size", "0.9", "--quiet"]
+    argv += ["--piece-frames", "0"]
     assert cli.main([*argv, "-o", str(smaller)]) == cli.EXIT_OK
     trained = training.load_wrist_networks(smaller).trained_hand_length_m
     assert trained == violinhand.Hand.adult(0.9).length_m

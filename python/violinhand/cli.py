@@ -254,6 +254,13 @@ def _configure_train(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--epochs", type=int, default=2000, help="most epochs per network (default 2000)"
     )
+    parser.add_argument(
+        "--piece-frames",
+        type=int,
+        default=training.DEFAULT_PIECE_FRAMES,
+        help="frames of violin parts from music21's corpus added as examples "
+        f"(training.TRAINING_WORKS; default {training.DEFAULT_PIECE_FRAMES}, 0 none)",
+    )
     parser.add_argument("--seed", type=int, default=0, help="seed of examples and weights")
     _add_hand_size(parser)
     parser.add_argument(
@@ -296,13 +303,15 @@ def _run_train(args: argparse.Namespace) -> int:
         loss_curve=loss_curve,
         examples=examples,
         hand=Hand.adult(args.hand_size),
+        piece_frames=args.piece_frames,
         progress=not args.quiet,
     )
     if args.save_examples and examples is None:
         training.save_examples(args.save_examples, result.sampled_examples)
     print(
-        f"{result.examples} examples ({result.infeasible} of {result.sampled} sampled "
-        f"infeasible) in {result.generation_s:.1f} s"
+        f"{result.examples} examples ({result.infeasible} of {result.sampled} sampled and "
+        f"{result.piece_infeasible} of {result.piece_frames} piece frames infeasible) in "
+        f"{result.generation_s:.1f} s"
     )
     if result.labellers:
         print(

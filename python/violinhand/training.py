@@ -2,7 +2,9 @@
 
 `train()` samples fingertip configurations over every string, positions 1 to 10 and every
 finger combination the fingering can produce, solves each with the wrist optimisation in
-training mode (C++: violinhand._core.generate_wrist_examples), and trains the paper's network
+training mode (C++: violinhand._core.generate_wrist_examples), adds frames of violin parts
+from music21's corpus (TRAINING_WORKS, fingered by the search; each frame's constrained
+fingers alone, solved the same way), and trains the paper's network
 set (online backpropagation, learning rate 0.04) and, beyond the paper, one single network
 (tanh hidden layers, Adam) on the same examples (violinhand._core.train_wrist_networks).
 Before that the examples are relabelled (violinhand._core.relabel_wrist_examples): a single
@@ -24,7 +26,7 @@ import os
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -38,9 +40,12 @@ from violinhand.mlp_io import load_networks_and_attributes, save_networks
 
 __all__ = [
     "DEFAULT_KIND",
+    "DEFAULT_PIECE_FRAMES",
     "DEFAULT_WEIGHTS",
     "NETWORK_KINDS",
+    "TRAINING_WORKS",
     "TrainingResult",
+    "frames_of_works",
     "load_examples",
     "load_labellers",
     "load_wrist_networks",
@@ -49,11 +54,11 @@ __all__ = [
 ]
 
 NETWORK_KINDS = ("paper_set", "single")
-# The kind animate() uses by default: the paper's set. The single network lies nearer the
-# training-mode optimiser in position on bench/nn_quality.py's held-out frames (README, "How
-# good": 1.7 against 3.2 mm for the shipped weights), but not in orientation (1.3 against 1.2
-# degrees), its p95 from the optimisation mode is the larger (18.5 against 17.2 mm), and its
-# inference takes 14 us a frame, over the goal of 1 us.
+# The kind animate() uses by default: the paper's set, which meets every goal of the wrist
+# networks. The single network lies nearer the training-mode optimiser on bench/nn_quality.py's
+# held-out frames (README, "How good": 1.2 mm and 0.8 degree against 2.6 mm and 1.0 degree for
+# the shipped weights) with as many infeasible frames in NN mode, but its inference takes
+# 14 us a frame, over the goal of 1 us, and NN mode with it runs the slower.
 DEFAULT_KIND = "paper_set"
 # Hidden layers of the single network: three of 128 tanh units (beyond the paper, sections
 # 6.3 and 11; depth mattered more than width, WristTrainOptions::SingleNetworkTrainOptions).
@@ -67,6 +72,32 @@ SINGLE_PATIENCE_EPOCHS = 30
 # trained on the examples of the round before.
 RELABEL_ROUNDS = 2
 LABELLER_PREFIX = "labeller_"
+# Works of music21's corpus whose two violin parts (parts 0 and 1) give training frames:
+# quartets by Beethoven, Haydn, Schumann and Mozart's K. 156. None is a work of
+# bench/nn_quality.py's held-out pieces (the paper's two, Mozart's K. 155, K. 458 and K. 80),
+# so that those stay other pieces and other notes. The sampled configurations cover every
+# string and position evenly; music dwells in the lower positions, on neighbouring strings,
+# with fingers kept down, where the paper set's linear position networks then fit best
+# (README, "How good").
+TRAINING_WORKS = (
+    "beethoven/opus18no1/movement1",
+    "beethoven/opus18no1/movement2",
+    "beethoven/opus18no1/movement4",
+    "beethoven/opus59no1/movement1",
+    "beethoven/opus59no2/movement1",
+    "beethoven/opus59no3/movement4",
+    "haydn/opus1no1/movement1",
+    "haydn/opus74no1/movement1",
+    "haydn/opus74no1/movement4",
+    "mozart/k156/movement1",
+    "mozart/k156/movement3",
+    "schumann_robert/opus41no1/movement2",
+)
+# Frames with a constrained finger taken from those parts (drawn without replacement from
+# all of them), and the frame rate of the timelines they are taken from: 10 fps keeps
+# neighbouring frames apart while every note of a tenth of a second or longer gets one.
+DEFAULT_PIECE_FRAMES = 15000
+PIECE_FRAME_FPS = 10.0
 # The network file attribute that says how the position outputs are read, and its value for
 # outputs measured from the mean of the pad targets a network reads
 # (WristNetworks::PositionAnchor). Files without it predict the position itself, an older
@@ -92,12 +123,15 @@ class TrainingResult:
 
     networks: dict[str, _core.WristNetworks]  # by kind: "paper_set", "single"
     example_set: _core.WristExampleSet  # what they were trained on (relabelled)
-    sampled_examples: _core.WristExampleSet  # the examples as sampled, before relabelling
+    # The examples as made, before relabelling: the sampled ones, then the pieces' frames.
+    sampled_examples: _core.WristExampleSet
     labellers: list[_core.WristNetworks]  # the relabelling's single networks, in order
     relabelled: list[int]  # examples each relabelling round replaced
     examples: int  # feasible examples trained on
     sampled: int  # configurations drawn
     infeasible: int  # dropped: the optimiser found no feasible wrist
+    piece_frames: int  # frames of the pieces solved (their feasible ones are examples)
+    piece_infeasible: int  # of those, dropped: no feasible wrist
     evaluations: int  # evaluations of G while making the examples
     generation_s: float
     relabelling_s: float  # training the labellers and relabelling
@@ -204,6 +238,83 @@ def _generate(
     options.validate()
     with _bar(samples, "sampling examples", progress) as update:
         return _core.generate_wrist_examples(hand, _core.Violin(), options, update)
+
+
+def frames_of_works(
+    hand: _core.Hand,
+    count: int,
+    seed: int,
+    works: tuple[str, ...] = TRAINING_WORKS,
+    progress: bool = False,
+) -> dict[str, np.ndarray]:
+    """`count` frames with a constrained finger (all of them if there are fewer) drawn by
+    `seed` from the violin parts of `works` (corpus names), each as a training example holds
+    it (violinhand._core.example_frames: its constrained fingers alone). Each part is fingered
+    by the search for `hand` with the marks it prints left out (the fingering is the search's
+    own), and its timeline sampled at PIECE_FRAME_FPS."""
+    from violinhand.api import finger  # (api imports this module)
+    from violinhand.score import load_score
+
+    violin = _core.Violin()
+    parts = []
+    with _bar(2 * len(works), "reading violin parts", progress) as update:
+        for w, work in enumerate(works):
+            for part in (0, 1):
+                score = load_score(f"corpus:{work}", part=part, transpose_out_of_range=True)
+                unmarked = np.full(len(score), -1, dtype=score.string.dtype)
+                score = replace(score, string=unmarked, finger=unmarked.copy())
+                fingering = finger(score, hand=hand)
+                notes = {
+                    "onset_s": score.onset_s,
+                    "duration_s": score.duration_s,
+                    "pitch": score.pitch,
+                    "string": fingering.string,
+                    "finger": fingering.finger,
+                    "position": fingering.position,
+                    "hand_frame": fingering.frame,
+                }
+                end_s = float(np.max(score.onset_s + score.duration_s))
+                frame_count = int(np.ceil(end_s * PIECE_FRAME_FPS)) + 1
+                frames = _core.constrained_frame_targets(
+                    notes, frame_count, PIECE_FRAME_FPS, hand, violin
+                )
+                parts.append(_core.example_frames(frames, violin))
+                if update:
+                    update(2 * w + part + 1, 2 * len(works))
+    every = {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
+    total = len(every["targets"])
+    chosen = np.random.default_rng(seed).choice(total, size=min(count, total), replace=False)
+    return {key: values[np.sort(chosen)] for key, values in every.items()}
+
+
+def _piece_examples(
+    hand: _core.Hand,
+    count: int,
+    works: tuple[str, ...],
+    seed: int,
+    first_index: int,
+    starts: int,
+    threads: int,
+    progress: bool,
+) -> tuple[dict[str, np.ndarray], int]:
+    """Training examples from `count` frames of `works` (frames_of_works), solved as the
+    sampled ones are (training mode, `starts` starts drawn from (seed, first_index + k) for
+    frame k, so that no frame shares a sampled example's starts): their arrays (as
+    WristExampleSet.arrays) and the number of frames left out as infeasible."""
+    frames = frames_of_works(hand, count, seed, works, progress)
+    options = _example_options(threads)
+    options.seed = seed
+    options.starts = starts
+    indices = first_index + np.arange(len(frames["targets"]))
+    with _bar(len(indices), "solving piece frames", progress) as update:
+        solved = _core.solve_training_frames(
+            frames, indices, hand, _core.Violin(), options, progress=update
+        )
+    feasible = solved["feasible"]
+    arrays = {key: values[feasible] for key, values in frames.items()}
+    for key in ("wrist", "g", "hand_position_x_m"):
+        arrays[key] = solved[key][feasible]
+    return arrays, int(np.count_nonzero(~feasible))
 
 
 def _example_options(threads: int) -> _core.WristExampleOptions:
@@ -316,18 +427,24 @@ def train(
     loss_curve: str | os.PathLike[str] | None = None,
     examples: _core.WristExampleSet | None = None,
     hand: _core.Hand | None = None,
+    piece_frames: int = DEFAULT_PIECE_FRAMES,
+    piece_works: tuple[str, ...] = TRAINING_WORKS,
     progress: bool = True,
 ) -> TrainingResult:
-    """Make `samples` training examples with the wrist optimiser (each from `starts` starts),
-    relabel them `relabel_rounds` times (module docstring) and train the networks of `kinds`
-    for at most `epochs` epochs (early stopping on 10 % held out); `seed` fixes the examples
-    and the weights. With `output` (.npz) the networks and the labellers are written there;
-    with `loss_curve` (.png) the cost curves. `examples` skips the sampling and starts from
-    those (as sampled: TrainingResult.sampled_examples, made with the same hand). `hand` is the
-    hand whose wrist the networks learn (None: the adult hand; the file records its length,
-    and NN mode warns when it plays another). `threads` defaults to every core."""
+    """Make `samples` training examples with the wrist optimiser (each from `starts` starts)
+    and `piece_frames` more from frames of the violin parts of `piece_works` (corpus names;
+    frames_of_works() draws them; 0: none), relabel them
+    `relabel_rounds` times (module docstring) and train the networks of `kinds` for at most
+    `epochs` epochs (early stopping on 10 % held out); `seed` fixes the examples and the
+    weights. With `output` (.npz) the networks and the labellers are written there; with
+    `loss_curve` (.png) the cost curves. `examples` skips making them and starts from those
+    (as made: TrainingResult.sampled_examples, with the same hand). `hand` is the hand whose
+    wrist the networks learn (None: the adult hand; the file records its length, and NN mode
+    warns when it plays another). `threads` defaults to every core."""
     if samples < 1 or epochs < 1:
         raise ValueError(f"samples and epochs must be >= 1, got {samples} and {epochs}")
+    if piece_frames < 0:
+        raise ValueError(f"piece_frames must be >= 0, got {piece_frames}")
     if relabel_rounds < 0:
         raise ValueError(f"relabel_rounds must be >= 0, got {relabel_rounds}")
     if not kinds or any(kind not in NETWORK_KINDS for kind in kinds):
@@ -339,8 +456,23 @@ def train(
     hand.validate()
 
     start = time.perf_counter()
-    if examples is None:
+    pieces_used = pieces_infeasible = 0
+    made = examples is None
+    if made:
         examples = _generate(hand, samples, seed, starts, threads, progress)
+    # What the sampling did (given examples count each as sampled).
+    counts = (examples.sampled, examples.infeasible, examples.evaluations)
+    if made and piece_frames > 0:
+        from_pieces, pieces_infeasible = _piece_examples(
+            hand, piece_frames, piece_works, seed, samples, starts, threads, progress
+        )
+        pieces_used = len(from_pieces["targets"]) + pieces_infeasible
+        examples = _core.WristExampleSet.from_arrays(
+            {
+                key: np.concatenate([values, from_pieces[key]])
+                for key, values in examples.arrays.items()
+            }
+        )
     generation_s = time.perf_counter() - start
     if len(examples) == 0:
         raise ValueError("the optimiser found no feasible example to train on")
@@ -379,9 +511,11 @@ def train(
         labellers=labellers,
         relabelled=relabelled,
         examples=len(examples),
-        sampled=examples.sampled,
-        infeasible=examples.infeasible,
-        evaluations=examples.evaluations,
+        sampled=counts[0],
+        infeasible=counts[1],
+        piece_frames=pieces_used,
+        piece_infeasible=pieces_infeasible,
+        evaluations=counts[2],
         generation_s=generation_s,
         relabelling_s=relabelling_s,
         training_s=training_s,
