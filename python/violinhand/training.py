@@ -433,14 +433,14 @@ def train(
 ) -> TrainingResult:
     """Make `samples` training examples with the wrist optimiser (each from `starts` starts)
     and `piece_frames` more from frames of the violin parts of `piece_works` (corpus names;
-    frames_of_works() draws them; 0: none), relabel them
-    `relabel_rounds` times (module docstring) and train the networks of `kinds` for at most
-    `epochs` epochs (early stopping on 10 % held out); `seed` fixes the examples and the
-    weights. With `output` (.npz) the networks and the labellers are written there; with
-    `loss_curve` (.png) the cost curves. `examples` skips making them and starts from those
-    (as made: TrainingResult.sampled_examples, with the same hand). `hand` is the hand whose
-    wrist the networks learn (None: the adult hand; the file records its length, and NN mode
-    warns when it plays another). `threads` defaults to every core."""
+    frames_of_works() draws them; 0: none), relabel them `relabel_rounds` times (module
+    docstring) and train the networks of `kinds` for at most `epochs` epochs (early stopping
+    on 10 % held out); `seed` fixes the examples and the weights. With `output` (.npz) the
+    networks and the labellers are written there; with `loss_curve` (.png) the cost curves.
+    `examples` skips making them and starts from those (as made:
+    TrainingResult.sampled_examples, with the same hand). `hand` is the hand whose wrist the
+    networks learn (None: the adult hand; the file records its length, and NN mode warns when
+    it plays another). `threads` defaults to every core."""
     if samples < 1 or epochs < 1:
         raise ValueError(f"samples and epochs must be >= 1, got {samples} and {epochs}")
     if piece_frames < 0:
