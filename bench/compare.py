@@ -155,22 +155,45 @@ def powell_vs_scipy_python_objective(repeats: int) -> Record:
     return _powell_line("powell vs scipy Powell (Python objective)", lambda x: problem(x), repeats)
 
 
+# The wrist solves on G below run both minimisers to these tolerances, tighter than the
+# optimisation mode's (WristOptions' defaults), so that the two minima can be held against
+# each other: G relative to 1e-8, each line to 1e-6 (scaled units for ours).
+G_FTOL = 1e-8
+G_LINE_TOLERANCE = 1e-6
+
+
+def _tight_wrist_options() -> Any:
+    import violinhand
+
+    options = violinhand.WristOptions()
+    options.powell_ftol = G_FTOL
+    options.powell_xtol = G_LINE_TOLERANCE
+    options.powell_line_tolerance = G_LINE_TOLERANCE
+    options.powell_max_evaluations = 100000
+    return options
+
+
+def _scipy_powell_on_g(g: Any, x0: np.ndarray) -> Any:
+    import scipy.optimize
+
+    return scipy.optimize.minimize(
+        g, x0, method="Powell", options={"ftol": G_FTOL, "xtol": G_LINE_TOLERANCE}
+    )
+
+
+def _equal_or_lower(ours_f: float, peer_f: float) -> bool:
+    return ours_f <= peer_f + G_FTOL * (1.0 + abs(peer_f))
+
+
 @comparison
 def wrist_g_vs_scipy(repeats: int) -> Record:
     """One Powell wrist solve of the optimisation mode on G itself: the frame where the ring
     finger lands beside the middle finger held on the A string (first position), warm-started
     from the held frame's wrist. Ours entirely in C++; scipy's Powell calling the same G
     through the binding; the same tolerances."""
-    import scipy.optimize
-
     import violinhand
 
-    ftol = 1e-8
-    options = violinhand.WristOptions()
-    options.powell_ftol = ftol
-    options.powell_xtol = 1e-6
-    options.powell_line_tolerance = 1e-6
-    options.powell_max_evaluations = 100000
+    options = _tight_wrist_options()
     violin = violinhand.Violin()
     solver = violinhand.FrameSolver(violin=violin, options=options)
     hand_x = violin.stop_distance(2)
@@ -201,7 +224,7 @@ def wrist_g_vs_scipy(repeats: int) -> Record:
         return g.minimize(x0)
 
     def peer() -> Any:
-        return scipy.optimize.minimize(g, x0, method="Powell", options={"ftol": ftol, "xtol": 1e-6})
+        return _scipy_powell_on_g(g, x0)
 
     (ours_x, ours_summary), peer_result = ours(), peer()
     ours_s, peer_s = time_alternating(ours, peer, repeats)
@@ -210,7 +233,7 @@ def wrist_g_vs_scipy(repeats: int) -> Record:
         ours_s=ours_s,
         peer_s=peer_s,
         ratio=peer_s / ours_s,
-        agree=bool(g(ours_x) <= peer_result.fun + ftol * (1.0 + abs(peer_result.fun))),
+        agree=_equal_or_lower(float(g(ours_x)), float(peer_result.fun)),
         details={
             "ours_evaluations": ours_summary["evaluations"],
             "peer_evaluations": int(peer_result.nfev),
@@ -218,6 +241,96 @@ def wrist_g_vs_scipy(repeats: int) -> Record:
             "peer_fun": float(peer_result.fun),
             "ours_s_per_evaluation": ours_s / ours_summary["evaluations"],
             "peer_s_per_evaluation": peer_s / int(peer_result.nfev),
+        },
+    )
+
+
+# The frames of wrist_g_frames_vs_scipy: the first ones with a stopped finger of this part.
+G_FRAMES_PIECE = "corpus:mozart/k155/movement1"
+G_FRAMES_FPS = 60.0
+G_FRAMES = 120
+
+
+def _frames_of_g(count: int) -> list[Any]:
+    """G of the first `count` frames with a stopped finger of G_FRAMES_PIECE's first violin
+    at G_FRAMES_FPS, each built from the pose the frame before left, the frames solved one
+    after another by FrameSolver.solve as the optimisation mode solves them."""
+    import violinhand
+    from violinhand import _core
+
+    score = violinhand.load_score(G_FRAMES_PIECE, part=0)
+    fingering = violinhand.finger(score)
+    notes = {
+        "onset_s": score.onset_s,
+        "duration_s": score.duration_s,
+        "pitch": score.pitch,
+        "string": fingering.string,
+        "finger": fingering.finger,
+        "position": fingering.position,
+        "hand_frame": fingering.frame,
+    }
+    violin = violinhand.Violin()
+    # Enough of the timeline for `count` such frames: rests have none.
+    frames = _core.constrained_frame_targets(
+        notes, 4 * count, G_FRAMES_FPS, violinhand.Hand.adult(), violin
+    )
+    solver = violinhand.FrameSolver(violin=violin, options=_tight_wrist_options())
+    dt_s = 1.0 / G_FRAMES_FPS
+    pose = solver.rest_pose(float(frames["hand_position_x_m"][0]))
+    objectives = []
+    for k in range(min(count, len(frames["frame"]))):
+        targets = {
+            "state": frames["state"][k],
+            "pad_constrained": frames["constrained"][k],
+            "target": frames["targets"][k],
+            "string": frames["string"][k],
+            "hand_position_x_m": float(frames["hand_position_x_m"][k]),
+        }
+        objectives.append(solver.objective(targets, pose, dt_s))
+        pose = solver.solve(targets, pose, dt_s).pose
+    return objectives
+
+
+@comparison
+def wrist_g_frames_vs_scipy(repeats: int) -> Record:
+    """Powell on G frame after frame (_frames_of_g): each side minimises every frame's G from
+    that frame's warm start, with wrist_g_vs_scipy's tolerances. The times are those of all
+    the frames together. G has several valleys, and from the same start either local method
+    may end in a lower one; agree: ours ends lower (beyond the tolerance) on at least as many
+    frames as scipy's does. The details count both, and give both sides' median evaluations
+    per frame and their sums of G."""
+    objectives = _frames_of_g(G_FRAMES)
+
+    def ours() -> list[Any]:
+        return [g.minimize(g.start) for g in objectives]
+
+    def peer() -> list[Any]:
+        return [_scipy_powell_on_g(g, g.start) for g in objectives]
+
+    ours_results, peer_results = ours(), peer()
+    ours_f = [float(g(x)) for g, (x, _) in zip(objectives, ours_results, strict=True)]
+    peer_f = [float(r.fun) for r in peer_results]
+    pairs = list(zip(ours_f, peer_f, strict=True))
+    peer_lower = sum(not _equal_or_lower(o, p) for o, p in pairs)
+    ours_lower = sum(not _equal_or_lower(p, o) for o, p in pairs)
+    ours_s, peer_s = time_alternating(ours, peer, repeats)
+    return Record(
+        name=f"wrist G, {len(objectives)} frames: powell vs scipy Powell",
+        ours_s=ours_s,
+        peer_s=peer_s,
+        ratio=peer_s / ours_s,
+        agree=ours_lower >= peer_lower,
+        details={
+            "piece": G_FRAMES_PIECE,
+            "fps": G_FRAMES_FPS,
+            "frames_ours_lower": ours_lower,
+            "frames_peer_lower": peer_lower,
+            "ours_median_evaluations": float(
+                np.median([summary["evaluations"] for _, summary in ours_results])
+            ),
+            "peer_median_evaluations": float(np.median([r.nfev for r in peer_results])),
+            "ours_g_sum": sum(ours_f),
+            "peer_g_sum": sum(peer_f),
         },
     )
 
