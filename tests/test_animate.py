@@ -38,6 +38,12 @@ def mozart_k155(measures: tuple[int, int] | None = None) -> violinhand.Score:
     return violinhand.load_score(movement, part="violin i")
 
 
+# Whole first violin parts: K. 155/i (some 17,000 frames at 60 fps, its shifts up to fifth
+# position, double and triple stops, ornaments) and K. 80/i (some 7,000, with runs of 75 ms
+# notes that shift on the way).
+WHOLE_PARTS = ("mozart/k155/movement1", "mozart/k80/movement1")
+
+
 @pytest.fixture(scope="module", params=["paper piece 1", "paper piece 2", "mozart k155"])
 def piece(request: pytest.FixtureRequest) -> violinhand.Score:
     if request.param == "mozart k155":
@@ -284,17 +290,16 @@ def test_the_bow_reverses_exactly_at_bow_changes_and_stays_on_its_hair(
     check_bow(piece, performance)
 
 
-@pytest.fixture(scope="module")
-def whole_part() -> violinhand.Score:
-    return mozart_k155()
+@pytest.fixture(scope="module", params=WHOLE_PARTS)
+def whole_part(request: pytest.FixtureRequest) -> violinhand.Score:
+    return violinhand.load_score(f"corpus:{request.param}", part="violin i")
 
 
 @pytest.fixture(scope="module", params=MODES)
 def whole_part_performance(
     whole_part: violinhand.Score, request: pytest.FixtureRequest
 ) -> violinhand.Performance:
-    """The whole K. 155/i part (some 17,000 frames, its shifts up to fifth position, double and
-    triple stops, ornaments) in each mode at 60 fps."""
+    """Each of WHOLE_PARTS in each mode at 60 fps."""
     return violinhand.animate(whole_part, fps=60.0, mode=request.param, progress=False)
 
 

@@ -262,7 +262,16 @@ std::vector<HandShift> BuildShifts(const HandModel& hand, const std::vector<Posi
         kSmoothStepPeak * distance / (options.shift_speed_fraction * hand.wrist_top_speed_mps);
     const double fastest_move_s = kSmoothStepPeak * distance /
                                   (options.fastest_shift_fraction * hand.wrist_top_speed_mps);
-    const double earliest_s = std::max(previous_end_s, runs[k - 1].start_s);
+    // The hand leaves the old place only once each of its notes has sounded its least share
+    // before a leap and that finger has lifted (at the latest as the new note's push begins):
+    // no finger presses a stop of a place the hand has left.
+    double earliest_s = std::max(previous_end_s, runs[k - 1].start_s);
+    for (const Contact& c : contacts) {
+      if (c.run != static_cast<int>(k) - 1) continue;
+      earliest_s = std::max(
+          earliest_s,
+          c.EarliestEnd(options.shift_min_sound_fraction, runs[k].start_s) + c.pull_time_s);
+    }
     double start_s = std::max(earliest_s, end_s - move_s);
     // The latest start from which the hand still gets there at its fastest.
     const double latest_start_s = std::max(earliest_s, end_s - fastest_move_s);

@@ -421,6 +421,31 @@ TEST(Timeline, ALeapTakesItsTimeFromTheNoteBefore) {
   EXPECT_DOUBLE_EQ(shift.end_s, d - options.push_time_s);
 }
 
+TEST(Timeline, TheHandLeavesItsPlaceOnlyOnceItsLastNoteHasSounded) {
+  // K. 80/i, bar 21: G5 A5 B5 with fingers 2, 3, 4 in first position, then C#6 and D6 with
+  // 3 and 4 in third, 75 ms each. Going up from the little finger to the ring, the hand moves
+  // a third position's worth in the time of one note: the shift may cut B5 down to its
+  // least share before a leap, but must not start before the little finger has pressed it
+  // that long.
+  const TimelineOptions options;
+  const double n = 0.075;
+  const Timeline timeline =
+      Build({Note(0, n, kStringE, 3, 2, 1), Note(n, n, kStringE, 5, 3, 1),
+             Note(2 * n, n, kStringE, 7, 4, 1), Note(3 * n, n, kStringE, 9, 3, 3),
+             Note(4 * n, n, kStringE, 10, 4, 3)});
+  ASSERT_EQ(timeline.shifts.size(), 1u);
+  const HandShift& shift = timeline.shifts[0];
+  const FingerSegment* b5 = FindSegment(timeline, kLittle, FingerState::kSound, 0);
+  ASSERT_NE(b5, nullptr);
+  EXPECT_DOUBLE_EQ(b5->start_s, 2 * n);
+  EXPECT_GE(b5->end_s - b5->start_s, options.shift_min_sound_fraction * n - 1e-12);
+  EXPECT_LE(b5->end_s, shift.start_s);
+  // While it sounds, the hand is where the first position has it.
+  for (double t = b5->start_s; t <= b5->end_s; t += 1e-4) {
+    EXPECT_DOUBLE_EQ(timeline.HandPositionAt(t), shift.from_x_m) << t;
+  }
+}
+
 TEST(Timeline, ANoteCutShortBeforeAShiftStillShowsAtItsFirstFrame) {
   // A sixteenth at quarter = 100 (0.15 s) on the ring finger in first position, then a leap
   // to the third finger's stop in third position: the shift cuts the note's sound short.
