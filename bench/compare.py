@@ -258,17 +258,7 @@ def _frames_of_g(count: int) -> list[Any]:
     import violinhand
     from violinhand import _core
 
-    score = violinhand.load_score(G_FRAMES_PIECE, part=0)
-    fingering = violinhand.finger(score)
-    notes = {
-        "onset_s": score.onset_s,
-        "duration_s": score.duration_s,
-        "pitch": score.pitch,
-        "string": fingering.string,
-        "finger": fingering.finger,
-        "position": fingering.position,
-        "hand_frame": fingering.frame,
-    }
+    notes = violinhand.finger(violinhand.load_score(G_FRAMES_PIECE, part=0)).notes()
     violin = violinhand.Violin()
     # Enough of the timeline for `count` such frames: rests have none.
     frames = _core.constrained_frame_targets(

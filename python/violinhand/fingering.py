@@ -129,6 +129,19 @@ class Fingering:
     def __str__(self) -> str:
         return self.table()
 
+    def notes(self) -> dict[str, np.ndarray]:
+        """The fingered notes as the motion stage reads them (violinhand._core's `notes`
+        dicts): the score's timing (seconds) and pitch with this fingering."""
+        return {
+            "onset_s": self.score.onset_s,
+            "duration_s": self.score.duration_s,
+            "pitch": self.score.pitch,
+            "string": self.string,
+            "finger": self.finger,
+            "position": self.position,
+            "hand_frame": self.frame,
+        }
+
     @property
     def graph(self) -> FingeringGraph:
         """The graph that was searched: candidates and step costs, for other solvers."""

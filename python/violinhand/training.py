@@ -263,16 +263,7 @@ def frames_of_works(
                 score = load_score(f"corpus:{work}", part=part, transpose_out_of_range=True)
                 unmarked = np.full(len(score), -1, dtype=score.string.dtype)
                 score = replace(score, string=unmarked, finger=unmarked.copy())
-                fingering = finger(score, hand=hand)
-                notes = {
-                    "onset_s": score.onset_s,
-                    "duration_s": score.duration_s,
-                    "pitch": score.pitch,
-                    "string": fingering.string,
-                    "finger": fingering.finger,
-                    "position": fingering.position,
-                    "hand_frame": fingering.frame,
-                }
+                notes = finger(score, hand=hand).notes()
                 end_s = float(np.max(score.onset_s + score.duration_s))
                 frame_count = int(np.ceil(end_s * PIECE_FRAME_FPS)) + 1
                 frames = _core.constrained_frame_targets(
