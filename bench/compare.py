@@ -254,7 +254,8 @@ G_FRAMES = 120
 def _frames_of_g(count: int) -> list[Any]:
     """G of the first `count` frames with a stopped finger of G_FRAMES_PIECE's first violin
     at G_FRAMES_FPS, each built from the pose the frame before left, the frames solved one
-    after another by FrameSolver.solve as the optimisation mode solves them."""
+    after another by FrameSolver.solve (to these tolerances) as the optimisation mode goes
+    through them."""
     import violinhand
     from violinhand import _core
 
