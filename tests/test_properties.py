@@ -257,6 +257,19 @@ ANIMATE_EXAMPLES = int(os.environ.get("VIOLINHAND_ANIMATE_EXAMPLES", "8"))
     ),
     fps=20.0,
 )
+# A neighbour of the melody --hypothesis-seed=26 finds (its tempo 80.8272458532873): as the
+# ring finger stretches to D#5 on the A string beside the little finger's flight, every search
+# of the optimisation mode ended for 15 frames where their bones pressed together, until the
+# last resort searched on with G's collision penalty made stiffer.
+@example(
+    score=Score.from_notes(
+        [80, 64, 75, 86, 85, 83, 84],
+        [0.0, 0.5, 0.5, 1.0, 2.0, 3.0, 5.0],
+        [0.5, 0.5, 0.5, 1.0, 1.0, 2.0, 1.0],
+        tempo=80.82724585,
+    ),
+    fps=60.0,
+)
 def test_animate_plays_random_playable_scores_physically(score: Score, fps: float) -> None:
     for mode in ("nn", "optimize"):
         note(f"mode={mode}")

@@ -33,6 +33,20 @@ bool SameStops(const FrameTargets& a, const FrameTargets& b) {
   return true;
 }
 
+// How many times stiffer the last resort makes G's collision penalty, in turn, for a frame
+// whose every search ends in a collision (FrameSolver::Optimise): on seven frames of such a
+// run in a random melody (tests/test_properties.py), each solved from the optimisation
+// mode's frame before, ten times made four feasible and a hundred times all seven.
+constexpr std::array<double, 3> kCollisionStiffening = {10.0, 100.0, 1000.0};
+
+// The weights of G's terms, in GTerm order: what a solve on a differently weighed G sets and
+// puts back.
+std::array<double*, kGTermCount> TermWeights(WristOptions& o) {
+  return {&o.weight_wrist_shift,   &o.weight_wrist_rest, &o.weight_finger_crossing,
+          &o.weight_friction_cone, &o.weight_collision,  &o.weight_joint_limits,
+          &o.weight_ik_residual};
+}
+
 }  // namespace
 
 FrameSolver::FrameSolver(const HandModel& hand, const ViolinModel& violin,
@@ -258,13 +272,13 @@ FrameSolution FrameSolver::Optimise(const FrameTargets& targets, const HandPose&
   } else {
     out = Complete(FromWristParameters(options_, best), summary);
   }
+  WristRepair tight;
+  tight.polish_infeasible = true;
+  tight.polish_ftol = options_.powell.ftol;
+  tight.polish_xtol = options_.powell.xtol;
   if (!out.feasible) {
     // The last resort, from the reference wrist: moved onto the stops and polished, and
     // if that is infeasible too, Powell to the optimisation mode's own tolerances.
-    WristRepair tight;
-    tight.polish_infeasible = true;
-    tight.polish_ftol = options_.powell.ftol;
-    tight.polish_xtol = options_.powell.xtol;
     const Carried kept = carried();
     for (const WristRepair& repair : {WristRepair::ReachAndPolish(), tight}) {
       velocity_ = velocity_before;
@@ -272,6 +286,25 @@ FrameSolution FrameSolver::Optimise(const FrameTargets& targets, const HandPose&
           SolveWithoutShift(targets, previous, dt_s, reference_, repair);
       if (unshifted.feasible) {
         out = unshifted;
+        break;
+      }
+      Restore(kept);
+    }
+  }
+  if (!out.feasible && out.collision) {
+    // Every search ends where a finger presses into the instrument or a neighbour: G's
+    // collision term is a penalty, which the other terms can outweigh. Search on from that
+    // wrist with the penalty ever stiffer (a penalty continuation), and take the first
+    // feasible answer, its G weighed as the frame's own.
+    const Carried kept = carried();
+    const WristState colliding = out.pose.wrist;
+    for (const double stiffening : kCollisionStiffening) {
+      velocity_ = velocity_before;
+      const FrameSolution stiffer = SolveReweighted(
+          targets, previous, dt_s, colliding, tight,
+          [stiffening](WristOptions& o) { o.weight_collision *= stiffening; });
+      if (stiffer.feasible) {
+        out = stiffer;
         break;
       }
       Restore(kept);
@@ -286,20 +319,29 @@ FrameSolution FrameSolver::Optimise(const FrameTargets& targets, const HandPose&
 FrameSolution FrameSolver::SolveWithoutShift(const FrameTargets& targets,
                                              const HandPose& previous, double dt_s,
                                              const WristState& start, const WristRepair& repair) {
+  return SolveReweighted(targets, previous, dt_s, start, repair, [](WristOptions& o) {
+    o.weight_wrist_shift = kTrainingWristShiftWeight;
+    o.weight_wrist_rest = kTrainingWristRestWeight;
+  });
+}
+
+template <typename Weigh>
+FrameSolution FrameSolver::SolveReweighted(const FrameTargets& targets, const HandPose& previous,
+                                           double dt_s, const WristState& start,
+                                           const WristRepair& repair, Weigh weigh) {
   const Carried before = carried();
   FrameSolution found;
   {
-    // The training mode's weights for this solve only, also when it throws.
-    struct Weights {
-      WristOptions& options;
-      double shift = options.weight_wrist_shift, rest = options.weight_wrist_rest;
-      ~Weights() {
-        options.weight_wrist_shift = shift;
-        options.weight_wrist_rest = rest;
+    // The weights `weigh` sets hold for this solve only, also when it throws.
+    struct Kept {
+      std::array<double*, kGTermCount> weights;
+      std::array<double, kGTermCount> values;
+      ~Kept() {
+        for (int t = 0; t < kGTermCount; ++t) *weights[t] = values[t];
       }
-    } kept{options_};
-    options_.weight_wrist_shift = kTrainingWristShiftWeight;
-    options_.weight_wrist_rest = kTrainingWristRestWeight;
+    } kept{TermWeights(options_), {}};
+    for (int t = 0; t < kGTermCount; ++t) kept.values[t] = *kept.weights[t];
+    weigh(options_);
     found = SolveWithWrist(targets, previous, dt_s, start, repair);
   }
   Restore(before);
