@@ -194,6 +194,9 @@ struct WristOptions {
   /// infeasible, the frame is solved once more from the reference wrist on G without its
   /// shift term (FrameSolver::SolveWithoutShift: with the reach steps and the polish, then
   /// with Powell to options.powell's tolerances), and takes that answer where it is feasible.
+  /// Where a finger then still lies in the instrument or a neighbour, it is searched on from
+  /// that wrist with weight_collision ten, a hundred and a thousand times as large, each
+  /// answer completed on the frame's own G, and takes the first feasible one.
   bool rescue_infeasible = true;
   double rescue_position_step_m = 0.01;
   double rescue_rotation_step_rad = 0.3;
