@@ -257,7 +257,7 @@ def _frames_of_g(count: int) -> list[Any]:
     after another by FrameSolver.solve (to these tolerances) as the optimisation mode goes
     through them."""
     import violinhand
-    from violinhand import _core
+    from violinhand import _core, training
 
     notes = violinhand.finger(violinhand.load_score(G_FRAMES_PIECE, part=0)).notes()
     violin = violinhand.Violin()
@@ -270,13 +270,7 @@ def _frames_of_g(count: int) -> list[Any]:
     pose = solver.rest_pose(float(frames["hand_position_x_m"][0]))
     objectives = []
     for k in range(min(count, len(frames["frame"]))):
-        targets = {
-            "state": frames["state"][k],
-            "pad_constrained": frames["constrained"][k],
-            "target": frames["targets"][k],
-            "string": frames["string"][k],
-            "hand_position_x_m": float(frames["hand_position_x_m"][k]),
-        }
+        targets = training.frame_targets(frames, k)
         objectives.append(solver.objective(targets, pose, dt_s))
         pose = solver.solve(targets, pose, dt_s).pose
     return objectives

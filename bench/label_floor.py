@@ -109,15 +109,8 @@ def g_along(frames: dict[str, np.ndarray], rows: np.ndarray, a: dict, b: dict) -
     examples = _core.example_frames(frames, violinhand.Violin())
     out = []
     for k in rows:
-        hand_x = float(examples["hand_position_x_m"][k])
-        targets = {
-            "state": examples["state"][k],
-            "pad_constrained": examples["constrained"][k],
-            "target": examples["targets"][k],
-            "string": examples["string"][k],
-            "hand_position_x_m": hand_x,
-        }
-        g = solver.objective(targets, solver.rest_pose(hand_x), TRAINING_DT_S)
+        targets = training.frame_targets(examples, k)
+        g = solver.objective(targets, solver.rest_pose(targets["hand_position_x_m"]), TRAINING_DT_S)
         wa, wb = a["wrist"][k], b["wrist"][k]
         out.append([g(wa), g(0.5 * (wa + wb)), g(wb)])
     return np.array(out)

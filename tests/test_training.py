@@ -212,6 +212,16 @@ def test_frames_of_corpus_pieces_become_examples_none_from_the_held_out_works() 
     for k, f in zip(*np.nonzero(frames["constrained"]), strict=True):
         string = int(frames["string"][k, f])
         assert _stop_distance_m(violin, frames["targets"][k, f], string) < 1e-9, (k, f)
+    # As FrameSolver's targets, a frame's solve puts each constrained pad on its stop.
+    solver = violinhand.FrameSolver(violin=violin)
+    for k in range(3):
+        targets = training.frame_targets(frames, k)
+        solution = solver.solve(targets, solver.rest_pose(targets["hand_position_x_m"]), 0.1)
+        on = frames["constrained"][k]
+        reached = np.linalg.norm(
+            np.asarray(solution.pad_points)[on] - frames["targets"][k][on], axis=1
+        )
+        assert reached.max() < 5e-4, (k, reached)
     again = training.frames_of_works(hand, 30, seed=5, works=works)
     np.testing.assert_array_equal(again["targets"], frames["targets"])
     other = training.frames_of_works(hand, 30, seed=6, works=works)

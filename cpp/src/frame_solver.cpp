@@ -334,13 +334,15 @@ FrameSolution FrameSolver::SolveReweighted(const FrameTargets& targets, const Ha
   {
     // The weights `weigh` sets hold for this solve only, also when it throws.
     struct Kept {
-      std::array<double*, kGTermCount> weights;
-      std::array<double, kGTermCount> values;
+      explicit Kept(WristOptions& options) : weights(TermWeights(options)) {
+        for (int t = 0; t < kGTermCount; ++t) values[t] = *weights[t];
+      }
       ~Kept() {
         for (int t = 0; t < kGTermCount; ++t) *weights[t] = values[t];
       }
-    } kept{TermWeights(options_), {}};
-    for (int t = 0; t < kGTermCount; ++t) kept.values[t] = *kept.weights[t];
+      std::array<double*, kGTermCount> weights;
+      std::array<double, kGTermCount> values{};
+    } kept(options_);
     weigh(options_);
     found = SolveWithWrist(targets, previous, dt_s, start, repair);
   }

@@ -45,6 +45,7 @@ __all__ = [
     "NETWORK_KINDS",
     "TRAINING_WORKS",
     "TrainingResult",
+    "frame_targets",
     "frames_of_works",
     "load_examples",
     "load_labellers",
@@ -238,6 +239,18 @@ def _generate(
     options.validate()
     with _bar(samples, "sampling examples", progress) as update:
         return _core.generate_wrist_examples(hand, _core.Violin(), options, update)
+
+
+def frame_targets(frames: dict[str, np.ndarray], k: int) -> dict[str, Any]:
+    """Frame `k` of a dict of frames (as frames_of_works and _core.constrained_frame_targets
+    give them, WristExampleSet.arrays' layout) as the targets dict FrameSolver reads."""
+    return {
+        "state": frames["state"][k],
+        "pad_constrained": frames["constrained"][k],
+        "target": frames["targets"][k],
+        "string": frames["string"][k],
+        "hand_position_x_m": float(frames["hand_position_x_m"][k]),
+    }
 
 
 def frames_of_works(

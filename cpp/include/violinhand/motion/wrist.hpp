@@ -384,10 +384,11 @@ class FrameSolver {
   const WristOptions& options() const { return options_; }
 
  private:
-  // SolveWithoutShift's two solves with G weighed as `weigh` (a callable that changes the
-  // weights of a WristOptions) leaves the solver's options for the first: SolveWithWrist from
-  // `start` with `repair`, its weights put back after (also when it throws), then the
-  // completion at the wrist found (reach steps only) on the frame's own G.
+  // Two solves of a frame on a differently weighed G (SolveWithoutShift, the collision
+  // continuation): SolveWithWrist from `start` with `repair` on G as `weigh` (a callable
+  // that changes a WristOptions' term weights) leaves it, the weights put back after (also
+  // when it throws), then the completion at the wrist found (reach steps only) on the
+  // frame's own G.
   template <typename Weigh>
   FrameSolution SolveReweighted(const FrameTargets& targets, const HandPose& previous,
                                 double dt_s, const WristState& start, const WristRepair& repair,
