@@ -61,7 +61,10 @@ double SegmentDistance(const glm::dvec3& p0, const glm::dvec3& p1, const glm::dv
 
 IkOptions WristOptions::DefaultIk() {
   IkOptions ik;
-  // 0.1 micrometre: a thousandth of G's residual scale, so an exact pad adds nothing to G.
+  // 0.1 micrometre: a thousandth of G's residual scale, so that a pad within it adds at most
+  // 4e-6 to G. G steps by that where the IK takes one more Newton step; a tighter tolerance
+  // smooths G but costs more per evaluation and sent a sampled frame into the rescue
+  // searches (README, Powell's goal).
   ik.tolerance_m = 1e-7;
   // A warm start from the previous frame converges in 2-4 steps; 20 bounds an unreachable
   // trial point of a line search, which only needs the closest pose roughly.
