@@ -270,6 +270,19 @@ ANIMATE_EXAMPLES = int(os.environ.get("VIOLINHAND_ANIMATE_EXAMPLES", "8"))
     ),
     fps=60.0,
 )
+# Found with --hypothesis-seed=26, the melody above at its own tempo: the ring finger swept
+# past the passive little finger as it stretched to D#5, leaving the little finger on its
+# far side, held bone on bone for 15 frames in the optimisation mode, until a passive finger
+# left in a neighbour was searched again from where it would hover.
+@example(
+    score=Score.from_notes(
+        [80, 64, 75, 86, 85, 83, 84],
+        [0.0, 0.5, 0.5, 1.0, 2.0, 3.0, 5.0],
+        [0.5, 0.5, 0.5, 1.0, 1.0, 2.0, 1.0],
+        tempo=80.8272458532873,
+    ),
+    fps=60.0,
+)
 def test_animate_plays_random_playable_scores_physically(score: Score, fps: float) -> None:
     for mode in ("nn", "optimize"):
         note(f"mode={mode}")

@@ -533,6 +533,30 @@ FrameSolution FrameSolver::SolveWithWrist(const FrameTargets& targets, const Han
   return out;
 }
 
+bool FrameSolver::PenetratesInstrument(int finger) const {
+  const double depth = options_.feasible_penetration_m;
+  for (int k = 0; k <= 2; ++k) {
+    const glm::dvec3& joint = data_.joint_world[JointIndex(finger, k)].translation;
+    if (InstrumentClearance(joint, options_.finger_radius_m) < -depth) return true;
+  }
+  if (targets_.pad_constrained[finger]) return false;
+  const double r = hand_.digits[finger].pad_radius_m;
+  return InstrumentClearance(data_.pad_point[finger] - r * data_.pad_normal[finger], r) < -depth;
+}
+
+bool FrameSolver::PressesNeighbour(int finger) const {
+  // Two constrained fingers on neighbouring stops may press their soft tissue together
+  // (high on the fingerboard a semitone is narrower than a finger), not their bones; a
+  // passive finger must keep out of its neighbours' soft tissue.
+  const bool both_constrained =
+      targets_.pad_constrained[finger] && targets_.pad_constrained[finger + 1];
+  // Soft tissue yields by the penetration tolerance; bone does not.
+  const double contact = both_constrained
+                             ? 2.0 * options_.bone_radius_m
+                             : 2.0 * options_.finger_radius_m - options_.feasible_penetration_m;
+  return FingerFingerViolation(finger, finger + 1, contact) > 0.0;
+}
+
 FrameSolution FrameSolver::Complete(const WristState& wrist, const PowellSummary& summary) {
   FrameSolution out;
   out.wrist_summary = summary;
@@ -571,7 +595,6 @@ FrameSolution FrameSolver::Complete(const WristState& wrist, const PowellSummary
   }
 
   // Feasibility: a constrained pad off its target, or a penetration no pose avoided.
-  const double depth = options_.feasible_penetration_m;
   const auto infeasible = [&](int f) {
     if (out.feasible) {
       out.feasible = false;
@@ -586,27 +609,9 @@ FrameSolution FrameSolver::Complete(const WristState& wrist, const PowellSummary
     if (targets_.pad_constrained[f] && residual_m_[f] > options_.feasible_residual_m) infeasible(f);
   }
   for (int f = 0; f < kFingerCount; ++f) {
-    for (int k = 0; k <= 2; ++k) {
-      const glm::dvec3& joint = data_.joint_world[JointIndex(f, k)].translation;
-      if (InstrumentClearance(joint, options_.finger_radius_m) < -depth) collides(f);
-    }
-    if (!targets_.pad_constrained[f]) {
-      const double r = hand_.digits[f].pad_radius_m;
-      if (InstrumentClearance(data_.pad_point[f] - r * data_.pad_normal[f], r) < -depth) {
-        collides(f);
-      }
-    }
-    // Two constrained fingers on neighbouring stops may press their soft tissue together
-    // (high on the fingerboard a semitone is narrower than a finger), not their bones; a
-    // passive finger must keep out of its neighbours' soft tissue.
-    if (f + 1 < kFingerCount) {
-      const bool both_constrained = targets_.pad_constrained[f] && targets_.pad_constrained[f + 1];
-      // Soft tissue yields by the penetration tolerance; bone does not.
-      const double contact = both_constrained ? 2.0 * options_.bone_radius_m
-                                              : 2.0 * options_.finger_radius_m - depth;
-      if (FingerFingerViolation(f, f + 1, contact) > 0.0) {
-        collides(IsActive(targets_.state[f]) ? f + 1 : f);
-      }
+    if (PenetratesInstrument(f)) collides(f);
+    if (f + 1 < kFingerCount && PressesNeighbour(f)) {
+      collides(IsActive(targets_.state[f]) ? f + 1 : f);
     }
   }
 

@@ -122,9 +122,25 @@ int FrameSolver::OptimisePassive(int finger) {
            options_.weight_spread * spread + po.deviation_weight * deviation;
   };
   for (int k = 0; k < 3; ++k) passive_x_[k] = spring[k];
-  const PowellSummary summary =
+  PowellSummary summary =
       MinimizePowell(objective, passive_x_, passive_powell_[finger], passive_workspace_);
   for (int k = 0; k < 3; ++k) passive_[finger][k] = passive_x_[k];
+  // A neighbour that swept past the finger (a stretching finger's abduction, with the wrist
+  // moving under it) leaves it on the wrong side, held there by the contact the search would
+  // have to cross: the search from where the finger would hover finds the way out.
+  pose_.angles[finger] = CoupledAngles(hand_.digits[finger], passive_[finger]);
+  ForwardKinematics(hand_, pose_, data_);
+  if (PenetratesInstrument(finger) || (finger > 0 && PressesNeighbour(finger - 1)) ||
+      (finger + 1 < kFingerCount && PressesNeighbour(finger))) {
+    const std::array<double, 3> hover = HoverAngles(pose_.wrist, finger);
+    for (int k = 0; k < 3; ++k) passive_x_[k] = hover[k];
+    const PowellSummary from_hover =
+        MinimizePowell(objective, passive_x_, passive_powell_[finger], passive_workspace_);
+    summary.evaluations += from_hover.evaluations;
+    if (from_hover.final_cost < summary.final_cost) {
+      for (int k = 0; k < 3; ++k) passive_[finger][k] = passive_x_[k];
+    }
+  }
   pose_.angles[finger] = CoupledAngles(hand_.digits[finger], passive_[finger]);
   // The finger met an obstacle: an inelastic contact stops it.
   for (int k = 0; k < 3; ++k) velocity_[finger * kFreeAnglesPerDigit + k] = 0.0;

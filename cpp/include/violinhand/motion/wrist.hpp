@@ -450,8 +450,16 @@ class FrameSolver {
   // Collision violations that involve passive finger f: its own and against its neighbours.
   double PassiveCollision(int finger) const;
   // Per-finger collision optimisation of finger f, off the strings, around passive_[f]: an
-  // idle finger's spring pose, or a flying finger's pose on its path.
+  // idle finger's spring pose, or a flying finger's pose on its path. Where that search ends
+  // deeper in the instrument or a neighbour than the feasibility tolerance, it is run again
+  // from the finger's hover pose, and the lower of the two ends is kept.
   int OptimisePassive(int finger);
+  // The feasibility tests of Complete: whether finger f's joints (or its tip, unless its pad
+  // is constrained) lie deeper in the instrument than options_.feasible_penetration_m, and
+  // whether fingers f and f + 1 press closer than they may (bone on bone, or a finger into
+  // its neighbour's soft tissue beyond that tolerance).
+  bool PenetratesInstrument(int finger) const;
+  bool PressesNeighbour(int finger) const;
   FrameSolution Complete(const WristState& wrist, const PowellSummary& summary);
   // Moves `wrist` rigidly onto the constrained stops (WristRepair::reach_iterations) for
   // the frame set by BeginFrame; returns the steps taken.
