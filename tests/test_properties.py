@@ -283,6 +283,19 @@ ANIMATE_EXAMPLES = int(os.environ.get("VIOLINHAND_ANIMATE_EXAMPLES", "8"))
     ),
     fps=60.0,
 )
+# Found with --hypothesis-seed=26 once the melody above played: in the optimisation mode at
+# 20 fps the wrist, turning toward a chord at its top turn rate, left the index 2 mm off its
+# stop (a late note after a small leap), until the hand, held to its top speeds, also took
+# the reach steps onto the stops and the shorter shares of the way.
+@example(
+    score=Score.from_notes(
+        [60, 63, 74, 67, 69, 56, 57],
+        [0.0, 0.5, 0.5, 2.5, 2.5, 4.5, 5.0],
+        [0.5, 2.0, 2.0, 2.0, 2.0, 0.5, 0.5],
+        tempo=55.544576023373565,
+    ),
+    fps=20.0,
+)
 def test_animate_plays_random_playable_scores_physically(score: Score, fps: float) -> None:
     for mode in ("nn", "optimize"):
         note(f"mode={mode}")

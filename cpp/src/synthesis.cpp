@@ -430,22 +430,26 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
         break;
       }
     }
-    // NN mode: where the polish of the networks' wrist still lies beyond the top speeds
-    // (the networks led the hand to a pose from which the stop lies far, and no approach
-    // from the frames before gets there), the hand goes toward it no faster than it can: as
-    // far as leaves the frame feasible; where no share does, as far as leaves it feasible
-    // once the reach steps move the hand onto the stops within the top speeds (on the first
-    // violin part of K. 458/i at 60 fps 12 infeasible frames instead of 22); where none does
-    // either, to the optimiser's answer, setting off in time where that lies beyond the top
-    // speeds too (3 instead of 12); where that fails, as far as the sounding fingers keep
-    // their stops without a collision, else as far as they keep their stops, or all the way
-    // when none does. (Feasibility first: with networks retrained by today's recipe, K.
-    // 155/i bars 1-16 at 60 fps, the farthest share that kept the sounding index and middle
-    // fingers on their stops pressed their bones 1-4 mm apart, where a shorter step kept
-    // them apart; collisions next: on the whole part, frame 12473, half a step kept the
-    // stops but pressed bone on bone, no step kept them apart.)
+    // Where the frame's wrist still lies beyond the top speeds (NN mode: the polish of the
+    // networks' wrist, the networks having led the hand to a pose from which the stop lies
+    // far; the optimisation mode: its own answer), and no approach from the frames before
+    // gets there, the hand goes toward it no faster than it can: as far as leaves the frame
+    // feasible; where no share does, as far as leaves it feasible once the reach steps move
+    // the hand onto the stops within the top speeds (on the first violin part of K. 458/i at
+    // 60 fps 12 infeasible frames instead of 22 in NN mode; in the optimisation mode a random
+    // melody at 20 fps turned the wrist 0.27 rad a frame toward a chord, the index 2 mm off
+    // its stop on the straight way); in NN mode, where none does either, to the optimiser's
+    // answer, setting off in time where that lies beyond the top speeds too (3 instead of
+    // 12); where that fails, as far as the sounding fingers keep their stops without a
+    // collision, else as far as they keep their stops, or all the way when none does (the
+    // optimisation mode: a finger that then misses its sounding stop arrives late).
+    // (Feasibility first: with networks retrained by today's recipe, K. 155/i bars 1-16 at
+    // 60 fps, the farthest share that kept the sounding index and middle fingers on their
+    // stops pressed their bones 1-4 mm apart, where a shorter step kept them apart;
+    // collisions next: on the whole part, frame 12473, half a step kept the stops but
+    // pressed bone on bone, no step kept them apart.)
     const double jump = n > 0 ? overspeed(p.poses[n - 1].wrist, solution.pose.wrist) : 0.0;
-    if (networks && jump > 1.0) {
+    if (jump > 1.0) {
       const WristState from = p.poses[n - 1].wrist, to = solution.pose.wrist;
       // Each share is tried from the solver's state as frame n's own solve left it.
       const FrameSolver::Carried carried = solver.carried();
@@ -490,15 +494,15 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
           solution = reached;
         }
       }
-      // Nor that: the optimisation mode's answer for the frame, whose shift term holds the
-      // wrist near the frame before's, a minimum of G nearer the hand than the networks'; if
-      // that too lies beyond the top speeds, the hand sets off for it in time, the frames on
-      // the way optimised where their wrist leaves them infeasible. (A random melody at 20
-      // fps, the index landing on the string the ring finger left: the hand went 32 mm
-      // toward the networks' wrist for the two and stayed infeasible; the optimiser's lay
-      // 1.2 times as far as the hand goes in a frame, no wrist on the way there was feasible
-      // in that frame, and setting off a frame earlier was.)
-      if (!solution.feasible) {
+      // Nor that, in NN mode: the optimisation mode's answer for the frame, whose shift term
+      // holds the wrist near the frame before's, a minimum of G nearer the hand than the
+      // networks'; if that too lies beyond the top speeds, the hand sets off for it in time,
+      // the frames on the way optimised where their wrist leaves them infeasible. (A random
+      // melody at 20 fps, the index landing on the string the ring finger left: the hand went
+      // 32 mm toward the networks' wrist for the two and stayed infeasible; the optimiser's
+      // lay 1.2 times as far as the hand goes in a frame, no wrist on the way there was
+      // feasible in that frame, and setting off a frame earlier was.)
+      if (networks && !solution.feasible) {
         solver.Restore(carried);
         FrameSolution solved = solver.Solve(targets, previous, dt);
         if (solved.feasible && overspeed(from, solved.pose.wrist) <= kApproachSpeedShare) {
@@ -510,19 +514,7 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
         }
       }
       if (!solution.feasible) solution = toward(fallback, WristRepair());
-      source = WristSource::kApproaching;
-    }
-    // The optimisation mode: a wrist that no approach brings within the top speeds lies where
-    // the hand cannot get in time. It goes toward it as fast as it can; a finger that then
-    // misses its sounding stop arrives late.
-    if (!networks && jump > 1.0) {
-      const WristState from = p.poses[n - 1].wrist, to = solution.pose.wrist;
-      const double u = kApproachSpeedShare / jump;
-      WristState wrist;
-      wrist.position = from.position + u * (to.position - from.position);
-      wrist.orientation = glm::slerp(from.orientation, to.orientation, u);
-      solution = solver.SolveWithWrist(targets, previous, dt, wrist);
-      source = WristSource::kSpeedLimited;
+      source = networks ? WristSource::kApproaching : WristSource::kSpeedLimited;
     }
     record(n, targets, solution, source);
     previous = p.poses[n];

@@ -83,8 +83,10 @@ enum class WristSource : int {
   /// (WristRepair::reach_iterations)
   kReached = 5,
   /// The optimisation mode's wrist beyond the top speeds that no approach from the frames
-  /// before reached: the wrist on its way there as fast as the hand goes, the fingers solved
-  /// for it (a finger may then reach its stop late).
+  /// before reached: the wrist on its way there no faster than the hand goes (the farthest
+  /// share of the way the frame is feasible at, else moved onto the stops by the reach steps
+  /// within the top speeds), the fingers solved for it (a finger may then reach its stop
+  /// late).
   kSpeedLimited = 6,
 };
 
