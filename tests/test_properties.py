@@ -296,6 +296,20 @@ ANIMATE_EXAMPLES = int(os.environ.get("VIOLINHAND_ANIMATE_EXAMPLES", "8"))
     ),
     fps=20.0,
 )
+# Found with --hypothesis-seed=40: a leap of 17 cm in 0.75 s, the optimisation mode's wrist
+# behind as the fingers pushed toward the new stops and held to its top speeds there, the note
+# late; in time once the hand, so held, took the reach steps onto the stops as the note began,
+# and, with no finger sounding the frame before, the whole share of the way rather than the
+# share that touched nothing.
+@example(
+    score=Score.from_notes(
+        [59, 63, 77, 56, 67, 75],
+        [0.0, 0.0, 2.0, 2.5, 2.5, 3.0],
+        [2.0, 2.0, 0.5, 0.5, 0.5, 2.0],
+        tempo=40.0,
+    ),
+    fps=60.0,
+)
 def test_animate_plays_random_playable_scores_physically(score: Score, fps: float) -> None:
     for mode in ("nn", "optimize"):
         note(f"mode={mode}")

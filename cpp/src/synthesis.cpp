@@ -472,12 +472,18 @@ Performance Synthesize(const HandModel& hand, const ViolinModel& violin,
         return true;
       };
       // The best infeasible share so far: 2 sounding fingers on their stops without a
-      // collision, 1 on their stops, 0 neither.
+      // collision, 1 on their stops, 0 neither. With no finger sounding there is no stop to
+      // keep, and the whole share stays the fallback: a shorter one, chosen for a collision
+      // it avoids, holds the hand back from stops it is late for already (a random melody's
+      // leap of 17 cm in 0.75 s, the hand held still as its fingers pushed toward them).
+      const bool sounding = std::any_of(targets.state.begin(), targets.state.end(),
+                                        [](FingerState s) { return s == FingerState::kSound; });
       double fallback = kTowardShares[0];
       int fallback_rank = 0;
       for (const double share : kTowardShares) {
         solution = toward(share, WristRepair());
         if (solution.feasible) break;
+        if (!sounding) continue;
         const int rank = sounding_on_stops(solution) ? (solution.collision ? 1 : 2) : 0;
         if (rank > fallback_rank) {
           fallback_rank = rank;
